@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(uniat VERSION 0.1.0 LANGUAGES CXX)
+
+# uniat: a block adjustment built on Mark & Bauer's universal algorithm
+# x'_k = G(F(U(X̄))) evaluated by one second-order Taylor form (../shared/DESIGN.md).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(CTest)
+
+find_package(Ceres 2.1 REQUIRED)            # brings Eigen 3.4, SuiteSparse, glog, gflags
+find_package(gflags REQUIRED)               # target `gflags`
+find_package(nlohmann_json 3 REQUIRED)
+# GeographicLib 2.1.2 on Debian ships only a find module.
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib 2.1 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+option(UNIAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+if(UNIAT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,36 @@
+#include "models/affine_correction.h"
+
+namespace uniat::models {
+
+AffineCorrection::AffineCorrection()
+    : info_({
+          {"a0", "iu", 0.0, true, "x'_k offset (observed units)"},
+          {"a1", "1", 1.0, true, "∂x'_k/∂x' (observed per camera unit)"},
+          {"a2", "1", 0.0, true, "∂x'_k/∂y'"},
+          {"b0", "iu", 0.0, true, "y'_k offset (observed units)"},
+          {"b1", "1", 0.0, true, "∂y'_k/∂x'"},
+          {"b2", "1", 1.0, true, "∂y'_k/∂y'"},
+      }) {}
+
+bool AffineCorrection::Apply(const double* p, const Eigen::Vector2d& xp,
+                             Eigen::Vector2d* xpk) const {
+  return Kernel(p, xp.data(), xpk->data());
+}
+
+bool AffineCorrection::Evaluate(const double* p, const Eigen::Vector2d& xp, Order order,
+                                CorrectionDerivatives* d) const {
+  Kernel(p, xp.data(), d->xpk.data());
+  if (order == Order::kValue) return true;
+  d->G_xp << p[1], p[2], p[4], p[5];
+  d->G_p.setZero(2, 6);
+  d->G_p(0, 0) = 1.0;
+  d->G_p(0, 1) = xp[0];
+  d->G_p(0, 2) = xp[1];
+  d->G_p(1, 3) = 1.0;
+  d->G_p(1, 4) = xp[0];
+  d->G_p(1, 5) = xp[1];
+  for (auto& h : d->G_xpxp) h.setZero();
+  return true;
+}
+
+}  // namespace uniat::models

@@ -1,0 +1,135 @@
+// The universal chain of one image, x'_k = G(F(U(X̄))) (../shared/DESIGN.md):
+//
+//   U = U_n ∘ … ∘ U_1   object transforms (identity when the list is empty)
+//   F                   the taking model
+//   G = G_m ∘ … ∘ G_1   image corrections (none when the list is empty)
+//
+// with the chain rule for first and second derivatives (paper eqs. 6, 7, 9):
+//   K = F_x · U_X̄                                  (2×3, F∘U)
+//   H[k] = U_X̄ᵀ F_xx[k] U_X̄ + Σ_m F_x(k,m) U_X̄X̄[m]   (Hessian of F∘U)
+//   R[k] = U_X̄ᵀ R_F[k] U_X̄ + Σ_m F_x(k,m) U_X̄X̄[m]   (ratio-form term, eq. 13)
+//   ξ_X̄ = ξ_x U_X̄,  ξ_X̄X̄ = U_X̄ᵀ ξ_xx U_X̄ + Σ_m ξ_x(m) U_X̄X̄[m]
+//   J = G_x' · K,  H_G[k] = Kᵀ G_x'x'[k] K + Σ_l G_x'(k,l) H[l]
+//
+// Parameters: each stage keeps its own vector, in the order of its
+// params_info(). The chain's parameter Jacobian has the columns of all
+// stages in chain order: U_1 … U_n, F, G_1 … G_m. An eye-dependent U gets the
+// taking model's projection centre, and its dependence on it is added to the
+// F columns (the tie is a total derivative).
+
+#ifndef UNIAT_MODELS_CHAIN_H_
+#define UNIAT_MODELS_CHAIN_H_
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/model.h"
+
+namespace uniat::models {
+
+template <class M>
+struct Stage {
+  std::shared_ptr<const M> model;
+  std::vector<double> params;  // model->num_params() values
+};
+
+// F∘U at one object point, with what the Taylor form needs.
+struct IdealDerivatives {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();   // U(X̄)
+  Eigen::Vector2d xp = Eigen::Vector2d::Zero();  // x' = F(U(X̄))
+  Eigen::Matrix<double, 2, 3> K = Eigen::Matrix<double, 2, 3>::Zero();  // ∂x'/∂X̄
+  std::array<Eigen::Matrix3d, 2> H = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  std::array<Eigen::Matrix3d, 2> R = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  bool has_ratio = false;
+  double xi = 1.0;
+  Eigen::RowVector3d xi_X = Eigen::RowVector3d::Zero();
+  Eigen::Matrix3d xi_XX = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J_p;  // ∂x'/∂(U and F parameters)
+};
+
+// G∘F∘U at one object point.
+struct ChainDerivatives {
+  IdealDerivatives ideal;
+  Eigen::Vector2d xpk = Eigen::Vector2d::Zero();  // x'_k
+  Eigen::Matrix<double, 2, 3> J_X = Eigen::Matrix<double, 2, 3>::Zero();  // ∂x'_k/∂X̄
+  std::array<Eigen::Matrix3d, 2> H_X = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  Eigen::Matrix2d G_xp = Eigen::Matrix2d::Identity();  // ∂x'_k/∂x' (all of G)
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J_p;        // ∂x'_k/∂(all parameters)
+};
+
+class ImageChain {
+ public:
+  ImageChain() = default;
+  ImageChain(std::vector<Stage<ObjectTransform>> U, Stage<TakingModel> F,
+             std::vector<Stage<ImageCorrection>> G);
+
+  // Checks that every stage has a model and the right number of finite
+  // parameters, and that the viewpoint exists if a U needs it.
+  bool Check(std::string* error) const;
+
+  const std::vector<Stage<ObjectTransform>>& U() const { return U_; }
+  const Stage<TakingModel>& F() const { return F_; }
+  const std::vector<Stage<ImageCorrection>>& G() const { return G_; }
+
+  // Parameter vectors; after changing any, call Refresh().
+  std::vector<double>& mutable_U_params(int i) { return U_[i].params; }
+  std::vector<double>& mutable_F_params() { return F_.params; }
+  std::vector<double>& mutable_G_params(int i) { return G_[i].params; }
+  // Recomputes what depends on the parameters (the viewpoint).
+  void Refresh();
+
+  // Column offsets of each stage in J_p, and their total.
+  int num_params() const { return num_params_; }
+  int U_offset(int i) const { return U_offsets_[i]; }
+  int F_offset() const { return F_offset_; }
+  int G_offset(int i) const { return G_offsets_[i]; }
+  // "model.param" names of all parameters in J_p column order.
+  std::vector<std::string> ParamNames() const;
+
+  // True when U is affine and F is frame-like with R_F ≡ 0: the universal
+  // form is then exact with one segment (the "rigid solution").
+  bool IsAffineU() const;
+  bool uses_eye() const;
+  // The viewpoint handed to eye-dependent U (F's projection centre).
+  const Eigen::Vector3d& eye() const { return eye_; }
+
+  // Value paths (no derivatives).
+  bool ApplyU(const Eigen::Vector3d& Xbar, Eigen::Vector3d* x) const;
+  bool ProjectIdeal(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const;  // F∘U
+  bool Correct(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk) const;       // G
+  bool Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) const;     // G∘F∘U
+
+  // F∘U with derivatives up to `order` (kSecond also fills H, R and ξ terms).
+  bool EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d) const;
+  // G∘F∘U with derivatives up to `order`.
+  bool Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d) const;
+  // G at x' with its Jacobian (2×2) and parameter Jacobian (2 × all G
+  // parameters, G columns only).
+  bool EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, Eigen::Matrix2d* G_xp,
+                          Eigen::Matrix<double, 2, Eigen::Dynamic>* G_p) const;
+
+ private:
+  std::vector<Stage<ObjectTransform>> U_;
+  Stage<TakingModel> F_;
+  std::vector<Stage<ImageCorrection>> G_;
+  std::vector<int> U_offsets_, G_offsets_;
+  int F_offset_ = 0;
+  int num_params_ = 0;
+  bool has_eye_ = false;
+  Eigen::Vector3d eye_ = Eigen::Vector3d::Zero();
+  ParamJacobian<3> eye_p_;
+};
+
+// X̄ with image coordinates x'_k at a fixed third object coordinate X̄3
+// (the image-to-object job of the analytical plotter): damped Newton on
+// (X̄1, X̄2) from `start`. Returns false if it does not converge.
+bool ImageToObjectAtHeight(const ImageChain& chain, const Eigen::Vector2d& xpk, double Xbar3,
+                           const Eigen::Vector3d& start, Eigen::Vector3d* Xbar);
+
+}  // namespace uniat::models
+
+#endif  // UNIAT_MODELS_CHAIN_H_

@@ -1,0 +1,168 @@
+// The three interfaces of the universal chain x'_k = G(F(U(X̄)))
+// (Mark & Bauer, "A universal algorithm for photogrammetric computations";
+// ../shared/DESIGN.md):
+//
+//   U  ObjectTransform  X̄ (user's object system, m) -> x (cartesian, m)
+//   F  TakingModel      x (cartesian, m)             -> x' (ideal image, camera units)
+//   G  ImageCorrection  x' (ideal image)             -> x'_k (observed image)
+//
+// Every model supplies its value, its Jacobian and second derivatives
+// (Hessian) with respect to its input, its Jacobian with respect to its own
+// parameters, and a description of those parameters. A model is usually
+// written as ONE templated kernel and its derivatives are generated
+// (generated_model.h); analytic overrides are allowed and tested against the
+// generated ones.
+//
+// Model numerics never throw (they run under Ceres' worker threads): they
+// return false where the model is undefined at the point (behind the camera,
+// outside a domain, iteration failure).
+
+#ifndef UNIAT_MODELS_MODEL_H_
+#define UNIAT_MODELS_MODEL_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace uniat::models {
+
+// The most parameters one model may have. Parameter Jacobians use fixed
+// maximum storage so that no evaluation allocates.
+inline constexpr int kMaxModelParams = 96;
+
+// One row per output, one column per model parameter (row-major, as Ceres
+// stores Jacobians).
+template <int kRows>
+using ParamJacobian =
+    Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::RowMajor, kRows, kMaxModelParams>;
+
+// What a model's parameter means. `unit` is the unit of the value inside the
+// code (angles in rad; image quantities in the camera's unit, written "iu").
+struct ParamInfo {
+  std::string name;
+  std::string unit;
+  double default_value = 0.0;
+  bool adjustable = true;  // free in an adjustment unless the project fixes it
+  std::string description;
+};
+
+// How much of the derivatives an evaluation computes.
+enum class Order {
+  kValue = 0,   // value only
+  kFirst = 1,   // value, Jacobian w.r.t. input and parameters
+  kSecond = 2,  // and the Hessian w.r.t. input
+};
+
+// Common description of a model.
+class Model {
+ public:
+  virtual ~Model() = default;
+  // Registry name, e.g. "frame", "helmert", "brown".
+  virtual std::string name() const = 0;
+  // One line for people, e.g. "frame central perspective (collinearity)".
+  virtual std::string description() const = 0;
+  // The parameters in the order the parameter vector holds them.
+  virtual const std::vector<ParamInfo>& params_info() const = 0;
+  int num_params() const { return static_cast<int>(params_info().size()); }
+  // Index of a parameter by name, or -1.
+  int ParamIndex(const std::string& name) const;
+  // The defaults, in order.
+  std::vector<double> DefaultParams() const;
+};
+
+// ---------------------------------------------------------------------------
+// U: object coordinate transform X̄ -> x.
+//
+// A transform may depend on the image through its viewpoint `eye` (the
+// projection centre in the cartesian system x, m): two-media refraction and
+// the paper's refraction term do. `eye` is then an input like the parameters,
+// differentiated in U_eye; the chain ties it to the taking model's projection
+// centre (TakingModel::ProjectionCentre).
+struct TransformDerivatives {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();    // U(X̄)
+  Eigen::Matrix3d U_X = Eigen::Matrix3d::Zero();  // U_X(m, i) = ∂x_m/∂X̄_i
+  // U_XX[m](i, j) = ∂²x_m/∂X̄_i∂X̄_j
+  std::array<Eigen::Matrix3d, 3> U_XX = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
+                                         Eigen::Matrix3d::Zero()};
+  ParamJacobian<3> U_p;                             // ∂x/∂p, 3 × num_params
+  Eigen::Matrix3d U_eye = Eigen::Matrix3d::Zero();  // ∂x/∂eye (zero unless uses_eye())
+};
+
+class ObjectTransform : public Model {
+ public:
+  // Whether U depends on the image's viewpoint.
+  virtual bool uses_eye() const { return false; }
+  // Whether U is affine in X̄ (U_XX ≡ 0): a frame image through it is exact
+  // with one segment.
+  virtual bool is_affine() const { return false; }
+  // x = U(X̄). `eye` may be null when !uses_eye().
+  virtual bool Apply(const double* params, const double* eye, const Eigen::Vector3d& Xbar,
+                     Eigen::Vector3d* x) const = 0;
+  // Value and derivatives up to `order`; fields beyond the order are unset.
+  virtual bool Evaluate(const double* params, const double* eye, const Eigen::Vector3d& Xbar,
+                        Order order, TransformDerivatives* d) const = 0;
+};
+
+// ---------------------------------------------------------------------------
+// F: the taking process x -> x'.
+//
+// A central-perspective-like F is a ratio: x' = N(x)/ξ(x) + const, and the
+// universal form x' = x'0 + ξ0/(ξ0+dξ)·(K dX̄ + ½dX̄ᵀ R dX̄) carries its
+// denominator ξ exactly. Such a model reports ξ with its gradient and Hessian
+// (has_ratio) and R_F, its own second-order term of the ratio form in x:
+//   R_F[k] = F_xx[k] + (F_x[k]ᵀ ξ_x + ξ_xᵀ F_x[k]) / ξ      (0 for a frame camera)
+// so that for the chain F∘U (paper eq. 13 generalised):
+//   R[k] = U_Xᵀ R_F[k] U_X + Σ_m F_x(k, m) U_XX[m].
+// A model without a denominator has has_ratio = false and R_F = F_xx.
+struct TakingDerivatives {
+  Eigen::Vector2d xp = Eigen::Vector2d::Zero();                     // x'
+  Eigen::Matrix<double, 2, 3> F_x = Eigen::Matrix<double, 2, 3>::Zero();  // ∂x'/∂x
+  // F_xx[k](i, j) = ∂²x'_k/∂x_i∂x_j
+  std::array<Eigen::Matrix3d, 2> F_xx = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  ParamJacobian<2> F_p;  // ∂x'/∂p, 2 × num_params
+  bool has_ratio = false;
+  double xi = 1.0;                                   // ξ(x)
+  Eigen::RowVector3d xi_x = Eigen::RowVector3d::Zero();  // ∂ξ/∂x
+  Eigen::Matrix3d xi_xx = Eigen::Matrix3d::Zero();       // ∂²ξ/∂x²
+  std::array<Eigen::Matrix3d, 2> R_F = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+};
+
+class TakingModel : public Model {
+ public:
+  // x' = F(x) (value only; the fast path of the rigorous chain).
+  virtual bool Project(const double* params, const Eigen::Vector3d& x,
+                       Eigen::Vector2d* xp) const = 0;
+  // Value and derivatives up to `order`. With kSecond also ξ and R_F.
+  virtual bool Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
+                        TakingDerivatives* d) const = 0;
+  // Projection centre (the viewpoint handed to eye-dependent U) in x (m) and
+  // its Jacobian w.r.t. this model's parameters (3 × num_params). A model
+  // without a single centre (pushbroom) returns the centre of its image.
+  // Returns false if the model has no viewpoint at all.
+  virtual bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
+                                ParamJacobian<3>* eye_p) const = 0;
+};
+
+// ---------------------------------------------------------------------------
+// G: image correction x' -> x'_k (distortion, film deformation, pixel frame).
+struct CorrectionDerivatives {
+  Eigen::Vector2d xpk = Eigen::Vector2d::Zero();          // x'_k
+  Eigen::Matrix2d G_xp = Eigen::Matrix2d::Zero();         // ∂x'_k/∂x'
+  // G_xpxp[k](i, j) = ∂²x'_k_k/∂x'_i∂x'_j
+  std::array<Eigen::Matrix2d, 2> G_xpxp = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+  ParamJacobian<2> G_p;  // ∂x'_k/∂p, 2 × num_params
+};
+
+class ImageCorrection : public Model {
+ public:
+  virtual bool Apply(const double* params, const Eigen::Vector2d& xp,
+                     Eigen::Vector2d* xpk) const = 0;
+  virtual bool Evaluate(const double* params, const Eigen::Vector2d& xp, Order order,
+                        CorrectionDerivatives* d) const = 0;
+};
+
+}  // namespace uniat::models
+
+#endif  // UNIAT_MODELS_MODEL_H_

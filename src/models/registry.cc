@@ -1,0 +1,97 @@
+#include "models/registry.h"
+
+#include <glog/logging.h>
+
+#include "models/affine_correction.h"
+#include "models/brown_correction.h"
+#include "models/curvature_refraction_transform.h"
+#include "models/frame_model.h"
+#include "models/helmert_transform.h"
+#include "models/identity_transform.h"
+
+namespace uniat::models {
+namespace {
+
+template <class Map, class Factory>
+bool Add(Map* map, const char* kind, const std::string& name, Factory factory,
+         std::string* error) {
+  if (name.empty() || !factory) {
+    *error = std::string("cannot register a ") + kind + " without a name and a factory";
+    return false;
+  }
+  if (map->count(name) != 0) {
+    *error = std::string("a ") + kind + " named '" + name + "' is already registered";
+    return false;
+  }
+  (*map)[name] = std::move(factory);
+  return true;
+}
+
+template <class Map>
+auto Make(const Map& map, const std::string& name) -> decltype(map.begin()->second()) {
+  auto it = map.find(name);
+  if (it == map.end()) return nullptr;
+  return it->second();
+}
+
+template <class Map>
+std::vector<std::string> Names(const Map& map) {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : map) names.push_back(name);
+  return names;
+}
+
+}  // namespace
+
+bool ModelRegistry::AddTransform(const std::string& name, TransformFactory factory,
+                                 std::string* error) {
+  return Add(&transforms_, "transform (U)", name, std::move(factory), error);
+}
+bool ModelRegistry::AddTakingModel(const std::string& name, TakingFactory factory,
+                                   std::string* error) {
+  return Add(&taking_, "taking model (F)", name, std::move(factory), error);
+}
+bool ModelRegistry::AddCorrection(const std::string& name, CorrectionFactory factory,
+                                  std::string* error) {
+  return Add(&corrections_, "image correction (G)", name, std::move(factory), error);
+}
+
+std::unique_ptr<ObjectTransform> ModelRegistry::MakeTransform(const std::string& name) const {
+  return Make(transforms_, name);
+}
+std::unique_ptr<TakingModel> ModelRegistry::MakeTakingModel(const std::string& name) const {
+  return Make(taking_, name);
+}
+std::unique_ptr<ImageCorrection> ModelRegistry::MakeCorrection(const std::string& name) const {
+  return Make(corrections_, name);
+}
+
+std::vector<std::string> ModelRegistry::TransformNames() const { return Names(transforms_); }
+std::vector<std::string> ModelRegistry::TakingModelNames() const { return Names(taking_); }
+std::vector<std::string> ModelRegistry::CorrectionNames() const { return Names(corrections_); }
+
+void RegisterBuiltinModels(ModelRegistry* registry) {
+  std::string error;
+  bool ok = registry->AddTransform(
+      "identity", [] { return std::make_unique<IdentityTransform>(); }, &error);
+  ok = ok && registry->AddTransform("helmert", MakeHelmertTransform, &error);
+  ok = ok && registry->AddTransform("curvature-refraction", MakeCurvatureRefractionTransform,
+                                    &error);
+  ok = ok && registry->AddTakingModel(
+                 "frame", [] { return std::make_unique<FrameModel>(); }, &error);
+  ok = ok && registry->AddCorrection(
+                 "affine", [] { return std::make_unique<AffineCorrection>(); }, &error);
+  ok = ok && registry->AddCorrection("brown", MakeBrownCorrection, &error);
+  CHECK(ok) << "registering the built-in models: " << error;
+}
+
+ModelRegistry& DefaultRegistry() {
+  static ModelRegistry* registry = [] {
+    auto* r = new ModelRegistry;
+    RegisterBuiltinModels(r);
+    return r;
+  }();
+  return *registry;
+}
+
+}  // namespace uniat::models

@@ -1,0 +1,245 @@
+#include "models/segment_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <random>
+
+namespace uniat::models {
+
+void Box::Extend(const Eigen::Vector3d& X) {
+  lo = lo.cwiseMin(X);
+  hi = hi.cwiseMax(X);
+}
+
+Box Box::Empty() {
+  Box b;
+  b.lo.setConstant(std::numeric_limits<double>::infinity());
+  b.hi.setConstant(-std::numeric_limits<double>::infinity());
+  return b;
+}
+
+bool SegmentTableOptions::Check(std::string* error) const {
+  if (!(tolerance > 0.0 && std::isfinite(tolerance))) {
+    *error = "segment tolerance must be positive and finite";
+    return false;
+  }
+  if (!(verify_scale >= 1.0 && verify_scale <= 4.0)) {
+    *error = "segment verify_scale must lie in [1, 4]";
+    return false;
+  }
+  if (random_samples < 0 || max_segments < 1) {
+    *error = "segment random_samples must be >= 0 and max_segments >= 1";
+    return false;
+  }
+  if (!(min_segment_size > 0.0)) {
+    *error = "segment min_segment_size must be positive";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// |G(form(X̄)) − G(F(U(X̄)))| at one point; kInf where the form refuses a
+// point the chain accepts; NaN where the chain itself is undefined.
+double PointError(const TaylorSegment& segment, const ImageChain& chain,
+                  const Eigen::Vector3d& X) {
+  Eigen::Vector2d rigorous;
+  if (!chain.Project(X, &rigorous)) return std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector2d xp, form;
+  if (!segment.Evaluate(X, &xp) || !chain.Correct(xp, &form)) return kInf;
+  const double e = (form - rigorous).norm();
+  return std::isfinite(e) ? e : kInf;
+}
+
+struct SampleResult {
+  double max_error = 0.0;
+  int evaluations = 0;
+  int skipped = 0;
+};
+
+SampleResult SampleError(const TaylorSegment& segment, const ImageChain& chain, const Box& box,
+                         const SegmentTableOptions& options, std::mt19937* rng) {
+  SampleResult result;
+  const Eigen::Vector3d c = box.centre();
+  const Eigen::Vector3d half = 0.5 * options.verify_scale * box.size();
+  auto sample = [&](const Eigen::Vector3d& X) {
+    ++result.evaluations;
+    const double e = PointError(segment, chain, X);
+    if (std::isnan(e)) {
+      ++result.skipped;
+    } else {
+      result.max_error = std::max(result.max_error, e);
+    }
+  };
+  for (int i = -1; i <= 1; ++i) {
+    for (int j = -1; j <= 1; ++j) {
+      for (int k = -1; k <= 1; ++k) {
+        sample(c + Eigen::Vector3d(i * half[0], j * half[1], k * half[2]));
+      }
+    }
+  }
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < options.random_samples; ++n) {
+    const double a = u(*rng), b = u(*rng), d = u(*rng);
+    sample(c + Eigen::Vector3d(a * half[0], b * half[1], d * half[2]));
+  }
+  if (result.skipped == result.evaluations) result.max_error = kInf;
+  return result;
+}
+
+// A segment for a box: at its centre, or at an inner point where the chain
+// is defined.
+bool BuildSegmentInBox(const ImageChain& chain, const Box& box, TaylorSegment* segment) {
+  if (TaylorSegment::Build(chain, box.centre(), segment)) return true;
+  for (int corner = 0; corner < 8; ++corner) {
+    Eigen::Vector3d X;
+    for (int a = 0; a < 3; ++a) {
+      const double t = (corner >> a) & 1 ? 0.75 : 0.25;
+      X[a] = box.lo[a] + t * (box.hi[a] - box.lo[a]);
+    }
+    if (TaylorSegment::Build(chain, X, segment)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool SegmentTable::Build(const ImageChain& chain, const Box& box,
+                         const SegmentTableOptions& options, SegmentTable* table,
+                         std::string* error) {
+  if (!options.Check(error)) return false;
+  if (box.IsEmpty() || !box.lo.allFinite() || !box.hi.allFinite()) {
+    *error = "segment table box is empty or not finite";
+    return false;
+  }
+  SegmentTable t;
+  t.box_ = box;
+  t.tolerance_ = options.tolerance;
+  t.nodes_.push_back(Node{});
+  struct Pending {
+    int node;
+    Box box;
+    int depth;
+  };
+  std::deque<Pending> queue = {{0, box, 0}};
+  int leaves = 1;  // leaves of the tree so far (pending or accepted)
+  bool all_met = true;
+  int valid_segments = 0;
+  std::mt19937 rng(options.seed);
+  while (!queue.empty()) {
+    Pending p = queue.front();
+    queue.pop_front();
+    TaylorSegment segment;
+    double err = kInf;
+    if (BuildSegmentInBox(chain, p.box, &segment)) {
+      const SampleResult s = SampleError(segment, chain, p.box, options, &rng);
+      err = s.max_error;
+      t.stats_.rigorous_evaluations += s.evaluations;
+      t.stats_.skipped_samples += s.skipped;
+      if (s.skipped == s.evaluations) err = 0.0;  // nothing to project here
+    } else {
+      segment.valid = false;
+    }
+    const Eigen::Vector3d size = p.box.size();
+    int axis = 0;
+    size.maxCoeff(&axis);
+    const bool can_split = size[axis] > options.min_segment_size && leaves < options.max_segments;
+    if (segment.valid && (err <= options.tolerance || !can_split)) {
+      if (err > options.tolerance) all_met = false;
+      t.stats_.max_error = std::max(t.stats_.max_error, err);
+      t.nodes_[p.node].axis = -1;
+      t.nodes_[p.node].child = static_cast<int>(t.segments_.size());
+      t.segments_.push_back(segment);
+      t.segment_boxes_.push_back(p.box);
+      t.stats_.depth = std::max(t.stats_.depth, p.depth);
+      ++valid_segments;
+      continue;
+    }
+    if (!can_split) {
+      // The chain is undefined throughout this box: a hole the form refuses.
+      t.nodes_[p.node].axis = -1;
+      t.nodes_[p.node].child = static_cast<int>(t.segments_.size());
+      segment.valid = false;
+      segment.Xbar0 = p.box.centre();
+      t.segments_.push_back(segment);
+      t.segment_boxes_.push_back(p.box);
+      continue;
+    }
+    const double split = 0.5 * (p.box.lo[axis] + p.box.hi[axis]);
+    const int first = static_cast<int>(t.nodes_.size());
+    t.nodes_[p.node].axis = axis;
+    t.nodes_[p.node].split = split;
+    t.nodes_[p.node].child = first;
+    t.nodes_.push_back(Node{});
+    t.nodes_.push_back(Node{});
+    Box lower = p.box, upper = p.box;
+    lower.hi[axis] = split;
+    upper.lo[axis] = split;
+    queue.push_back({first, lower, p.depth + 1});
+    queue.push_back({first + 1, upper, p.depth + 1});
+    ++leaves;
+  }
+  if (valid_segments == 0) {
+    *error = "the chain is undefined everywhere in the segment table's box";
+    return false;
+  }
+  t.stats_.num_segments = static_cast<int>(t.segments_.size());
+  t.stats_.met_tolerance = all_met;
+  *table = std::move(t);
+  return true;
+}
+
+size_t SegmentTable::memory_bytes() const {
+  return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node);
+}
+
+TableErrorSample MeasureTableError(const SegmentTable& table, const ImageChain& chain,
+                                   const Box& box, int n, uint32_t seed) {
+  TableErrorSample out;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double sum2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d X;
+    for (int a = 0; a < 3; ++a) X[a] = box.lo[a] + u(rng) * (box.hi[a] - box.lo[a]);
+    Eigen::Vector2d rigorous, xp, form;
+    if (!chain.Project(X, &rigorous)) continue;
+    double e = kInf;
+    if (table.ProjectIdeal(X, &xp) && chain.Correct(xp, &form)) e = (form - rigorous).norm();
+    out.max_error = std::max(out.max_error, e);
+    sum2 += e * e;
+    ++out.count;
+  }
+  out.rms_error = out.count > 0 ? std::sqrt(sum2 / out.count) : 0.0;
+  return out;
+}
+
+bool FootprintBox(const ImageChain& chain, const Eigen::Vector4d& extent, double height_min,
+                  double height_max, const Eigen::Vector3d& start, Box* box) {
+  Box b = Box::Empty();
+  const double xs[3] = {extent[0], 0.5 * (extent[0] + extent[2]), extent[2]};
+  const double ys[3] = {extent[1], 0.5 * (extent[1] + extent[3]), extent[3]};
+  for (double h : {height_min, height_max}) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        if (i == 1 && j == 1) continue;
+        Eigen::Vector3d X;
+        if (!ImageToObjectAtHeight(chain, Eigen::Vector2d(xs[i], ys[j]), h, start, &X)) {
+          return false;
+        }
+        b.Extend(X);
+      }
+    }
+  }
+  b.lo[2] = std::min(b.lo[2], height_min);
+  b.hi[2] = std::max(b.hi[2], height_max);
+  *box = b;
+  return true;
+}
+
+}  // namespace uniat::models

@@ -1,0 +1,143 @@
+// Segment tables: the object space an image sees (its footprint × the height
+// range of the block) covered by Taylor segments (taylor_form.h), split
+// adaptively until the form's error against the rigorous chain is below a
+// tolerance in observed image units — the paper's "maximally admissible
+// dx, dy, dz" (../shared/DESIGN.md "The universal Taylor form", "Where a
+// table pays").
+//
+// The table covers F∘U; G is applied exactly after it (it is cheap and often
+// adjusted). Errors are measured after G, in observed units.
+//
+// Splitting: a box whose sampled error exceeds the tolerance is halved along
+// its longest axis (footprints are far wider than the height range). Samples:
+// the 27 points of a 3×3×3 grid (corners, edge and face midpoints, centre)
+// and random interior points, over the box enlarged by `verify_scale` about
+// its centre, so that trial points a little past a face stay in tolerance.
+// Lookup descends the binary split tree: O(log n).
+
+#ifndef UNIAT_MODELS_SEGMENT_TABLE_H_
+#define UNIAT_MODELS_SEGMENT_TABLE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/chain.h"
+#include "models/taylor_form.h"
+
+namespace uniat::models {
+
+// An axis-aligned box in object space X̄.
+struct Box {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre() const { return 0.5 * (lo + hi); }
+  Eigen::Vector3d size() const { return hi - lo; }
+  bool Contains(const Eigen::Vector3d& X) const {
+    return (X.array() >= lo.array()).all() && (X.array() <= hi.array()).all();
+  }
+  void Extend(const Eigen::Vector3d& X);
+  static Box Empty();
+  bool IsEmpty() const { return (hi.array() < lo.array()).any(); }
+};
+
+struct SegmentTableOptions {
+  // Largest admissible |x'_k(form) − x'_k(rigorous)| (observed image units):
+  // 0.001 px for digital cameras, 1e-4 mm (0.1 µm) for metric film cameras.
+  double tolerance = 1e-3;
+  // Verification box = segment box scaled about its centre by this factor.
+  double verify_scale = 1.25;
+  // Random interior samples per segment, besides the 27 grid points.
+  int random_samples = 16;
+  // Give up (and report the tolerance as not met) beyond this many segments:
+  // about 0.5 MB of segments, past which lookups leave the cache.
+  int max_segments = 4096;
+  // Do not split boxes whose longest side is shorter than this (object units).
+  double min_segment_size = 1e-3;
+  uint32_t seed = 1;
+
+  bool Check(std::string* error) const;
+};
+
+// What building a table found.
+struct SegmentTableStats {
+  int num_segments = 0;
+  double max_error = 0.0;        // largest sampled error of an accepted segment
+  bool met_tolerance = false;    // every segment within tolerance
+  int rigorous_evaluations = 0;  // chain evaluations spent on sampling
+  int depth = 0;                 // depth of the split tree
+  int skipped_samples = 0;       // samples where the rigorous chain is undefined
+};
+
+class SegmentTable {
+ public:
+  // Builds the table of `chain` over `box`. Returns false (with *error) only
+  // if no segment could be formed at all; a table that could not meet the
+  // tolerance within the limits is returned with stats().met_tolerance false.
+  static bool Build(const ImageChain& chain, const Box& box, const SegmentTableOptions& options,
+                    SegmentTable* table, std::string* error);
+
+  // The segment that covers X̄ (points outside the box get the nearest
+  // leaf along the split tree).
+  const TaylorSegment& Find(const Eigen::Vector3d& Xbar) const {
+    return segments_[FindIndex(Xbar)];
+  }
+  int FindIndex(const Eigen::Vector3d& Xbar) const {
+    int node = 0;
+    while (nodes_[node].axis >= 0) {
+      const Node& n = nodes_[node];
+      node = Xbar[n.axis] < n.split ? n.child : n.child + 1;
+    }
+    return nodes_[node].child;
+  }
+
+  // x' = F(U(X̄)) through the form.
+  bool ProjectIdeal(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const {
+    return Find(Xbar).Evaluate(Xbar, xp);
+  }
+
+  int num_segments() const { return static_cast<int>(segments_.size()); }
+  const TaylorSegment& segment(int i) const { return segments_[i]; }
+  const Box& segment_box(int i) const { return segment_boxes_[i]; }
+  const Box& box() const { return box_; }
+  const SegmentTableStats& stats() const { return stats_; }
+  double tolerance() const { return tolerance_; }
+  // Approximate memory of the segments (bytes).
+  size_t memory_bytes() const;
+
+ private:
+  struct Node {
+    int axis = -1;     // split axis, or −1 for a leaf
+    double split = 0;  // split coordinate
+    int child = 0;     // first child node (second = child + 1), or a leaf's segment
+  };
+  std::vector<Node> nodes_;
+  std::vector<TaylorSegment> segments_;
+  std::vector<Box> segment_boxes_;
+  Box box_;
+  SegmentTableStats stats_;
+  double tolerance_ = 0.0;
+};
+
+// The error of a table against its chain at `n` uniformly random points of
+// `box` (after G, observed units): points the table never sampled.
+struct TableErrorSample {
+  double max_error = 0.0;
+  double rms_error = 0.0;
+  int count = 0;
+};
+TableErrorSample MeasureTableError(const SegmentTable& table, const ImageChain& chain,
+                                   const Box& box, int n, uint32_t seed);
+
+// The object-space box an image sees: the image extent [xmin, ymin, xmax,
+// ymax] (observed units) mapped through the inverse chain onto the planes
+// X̄3 = height_min and X̄3 = height_max (corners and edge midpoints), starting
+// Newton from `start`. False if the inverse fails at any of them.
+bool FootprintBox(const ImageChain& chain, const Eigen::Vector4d& extent, double height_min,
+                  double height_max, const Eigen::Vector3d& start, Box* box);
+
+}  // namespace uniat::models
+
+#endif  // UNIAT_MODELS_SEGMENT_TABLE_H_

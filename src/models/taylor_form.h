@@ -1,0 +1,77 @@
+// The universal Taylor form of F∘U around a segment centre X̄0 (paper
+// eqs. 10, 13, 14; ../shared/DESIGN.md "The universal Taylor form"):
+//
+//   x' = x'0 + ξ0/(ξ0 + dξ) · (K·dX̄ + ½ dX̄ᵀ R dX̄),   dX̄ = X̄ − X̄0,
+//   dξ = ξ_lin·dX̄ + ½ dX̄ᵀ ξ_quad dX̄
+//
+// x'0 (xp0): F(U(X̄0)); K: the first-derivative matrix ∂x'/∂X̄ (2×3);
+// R[k]: the second-order term (symmetric 3×3 per image coordinate, eq. 13);
+// ξ0 (xi0) and dξ (dxi): the denominator of a central-perspective-like F and
+// its change through U, which carries U's second-order term (ξ_quad).
+// For F without a denominator ξ0/(ξ0+dξ) ≡ 1 and R is the full Hessian.
+//
+// For a frame camera in a cartesian (affine) object system R = 0 and the form
+// is exact for every dX̄ (the "rigid solution"); R is then skipped.
+
+#ifndef UNIAT_MODELS_TAYLOR_FORM_H_
+#define UNIAT_MODELS_TAYLOR_FORM_H_
+
+#include <array>
+
+#include <Eigen/Core>
+
+#include "models/chain.h"
+
+namespace uniat::models {
+
+struct TaylorSegment {
+  Eigen::Vector3d Xbar0 = Eigen::Vector3d::Zero();  // X̄0, the segment centre (object units)
+  Eigen::Vector2d xp0 = Eigen::Vector2d::Zero();    // x'0 (camera units)
+  Eigen::Matrix<double, 2, 3> K = Eigen::Matrix<double, 2, 3>::Zero();
+  std::array<Eigen::Matrix3d, 2> R = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  bool has_R = false;      // false: R ≡ 0, skipped
+  bool has_ratio = false;  // false: ξ0/(ξ0 + dξ) ≡ 1
+  double xi0 = 1.0;        // ξ0
+  Eigen::RowVector3d xi_lin = Eigen::RowVector3d::Zero();  // dξ linear coefficients
+  Eigen::Matrix3d xi_quad = Eigen::Matrix3d::Zero();       // dξ quadratic coefficients
+  bool has_xi_quad = false;
+  // False for a hole: a box where the chain is undefined
+  // at every sample (e.g. behind an oblique camera); Evaluate refuses it.
+  bool valid = true;
+
+  // The segment of `chain` at X̄0 (F∘U and its second derivatives there).
+  static bool Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0, TaylorSegment* segment);
+
+  // The form's denominator ratio (ξ0 + dξ)/ξ0 below which a point counts as
+  // at the horizon and the form refuses it.
+  static constexpr double kMinDenominatorRatio = 0.05;
+
+  // x' at X̄. False near the horizon (ξ0 + dξ nearly zero or of the other sign).
+  bool Evaluate(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const {
+    if (!valid) return false;
+    const Eigen::Vector3d dX = Xbar - Xbar0;
+    Eigen::Vector2d q = K * dX;
+    if (has_R) {
+      q[0] += 0.5 * dX.dot(R[0] * dX);
+      q[1] += 0.5 * dX.dot(R[1] * dX);
+    }
+    if (!has_ratio) {
+      *xp = xp0 + q;
+      return true;
+    }
+    double dxi = xi_lin.dot(dX);
+    if (has_xi_quad) dxi += 0.5 * dX.dot(xi_quad * dX);
+    const double denominator = xi0 + dxi;
+    if (!(denominator / xi0 > kMinDenominatorRatio)) return false;
+    *xp = xp0 + (xi0 / denominator) * q;
+    return true;
+  }
+
+  // x' and its Jacobian ∂x'/∂X̄ (2×3, row-major into J) at X̄.
+  bool EvaluateWithJacobian(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp,
+                            Eigen::Matrix<double, 2, 3>* J) const;
+};
+
+}  // namespace uniat::models
+
+#endif  // UNIAT_MODELS_TAYLOR_FORM_H_
