@@ -16,3 +16,23 @@ add_library(uniat_models
 )
 target_include_directories(uniat_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_models PUBLIC Ceres::ceres)
+
+add_library(uniat_adjust
+  adjust/block.cc
+  adjust/compare.cc
+  adjust/universal_residual.cc
+  adjust/rigorous_frame_residual.cc
+)
+target_include_directories(uniat_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uniat_adjust PUBLIC uniat_models Ceres::ceres)
+
+add_library(uniat_io
+  io/atomic_file.cc
+  io/json_document.cc
+  io/text_table.cc
+  io/project.cc
+)
+target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json
+                      ${GeographicLib_LIBRARIES})
+target_include_directories(uniat_io SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})

@@ -67,6 +67,11 @@ bool ImageChain::Check(std::string* error) const {
     if (!CheckStage(s, "object transform", error)) return false;
   }
   if (!CheckStage(F_, "taking model", error)) return false;
+  if (num_params_ > kMaxChainParams) {
+    *error = "the chain has " + std::to_string(num_params_) + " parameters, more than " +
+             std::to_string(kMaxChainParams);
+    return false;
+  }
   for (const auto& s : G_) {
     if (!CheckStage(s, "image correction", error)) return false;
   }
@@ -149,7 +154,8 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
   Eigen::Matrix3d J_U = Eigen::Matrix3d::Identity();
   std::array<Eigen::Matrix3d, 3> H_U = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
                                         Eigen::Matrix3d::Zero()};
-  Eigen::Matrix<double, 3, Eigen::Dynamic> P_U = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, num_UF);
+  ChainParamJacobian<3> P_U;
+  P_U.setZero(3, num_UF);
   TransformDerivatives ud;
   for (size_t s = 0; s < U_.size(); ++s) {
     const auto& stage = U_[s];
@@ -198,7 +204,7 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
 
 bool ImageChain::EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk,
                                     Eigen::Matrix2d* G_xp,
-                                    Eigen::Matrix<double, 2, Eigen::Dynamic>* G_p) const {
+                                    ChainParamJacobian<2>* G_p) const {
   const int num_G = num_params_ - (G_.empty() ? num_params_ : G_offsets_[0]);
   Eigen::Vector2d current = xp;
   Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
@@ -228,8 +234,8 @@ bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivat
   Eigen::Vector2d current = d->ideal.xp;
   Eigen::Matrix<double, 2, 3> J = d->ideal.K;
   std::array<Eigen::Matrix3d, 2> H = d->ideal.H;
-  Eigen::Matrix<double, 2, Eigen::Dynamic> P =
-      Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, num_params_);
+  ChainParamJacobian<2> P;
+  P.setZero(2, num_params_);
   P.leftCols(d->ideal.J_p.cols()) = d->ideal.J_p;
   Eigen::Matrix2d G_total = Eigen::Matrix2d::Identity();
   CorrectionDerivatives gd;

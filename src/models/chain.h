@@ -11,6 +11,9 @@
 //   ξ_X̄ = ξ_x U_X̄,  ξ_X̄X̄ = U_X̄ᵀ ξ_xx U_X̄ + Σ_m ξ_x(m) U_X̄X̄[m]
 //   J = G_x' · K,  H_G[k] = Kᵀ G_x'x'[k] K + Σ_l G_x'(k,l) H[l]
 //
+// Evaluations do not allocate (fixed maximum sizes), so residuals can call
+// them under Ceres.
+//
 // Parameters: each stage keeps its own vector, in the order of its
 // params_info(). The chain's parameter Jacobian has the columns of all
 // stages in chain order: U_1 … U_n, F, G_1 … G_m. An eye-dependent U gets the
@@ -48,7 +51,7 @@ struct IdealDerivatives {
   double xi = 1.0;
   Eigen::RowVector3d xi_X = Eigen::RowVector3d::Zero();
   Eigen::Matrix3d xi_XX = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 2, Eigen::Dynamic> J_p;  // ∂x'/∂(U and F parameters)
+  ChainParamJacobian<2> J_p;  // ∂x'/∂(U and F parameters)
 };
 
 // G∘F∘U at one object point.
@@ -58,7 +61,7 @@ struct ChainDerivatives {
   Eigen::Matrix<double, 2, 3> J_X = Eigen::Matrix<double, 2, 3>::Zero();  // ∂x'_k/∂X̄
   std::array<Eigen::Matrix3d, 2> H_X = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
   Eigen::Matrix2d G_xp = Eigen::Matrix2d::Identity();  // ∂x'_k/∂x' (all of G)
-  Eigen::Matrix<double, 2, Eigen::Dynamic> J_p;        // ∂x'_k/∂(all parameters)
+  ChainParamJacobian<2> J_p;        // ∂x'_k/∂(all parameters)
 };
 
 class ImageChain {
@@ -110,7 +113,7 @@ class ImageChain {
   // G at x' with its Jacobian (2×2) and parameter Jacobian (2 × all G
   // parameters, G columns only).
   bool EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, Eigen::Matrix2d* G_xp,
-                          Eigen::Matrix<double, 2, Eigen::Dynamic>* G_p) const;
+                          ChainParamJacobian<2>* G_p) const;
 
  private:
   std::vector<Stage<ObjectTransform>> U_;

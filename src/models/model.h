@@ -31,12 +31,18 @@ namespace uniat::models {
 // The most parameters one model may have. Parameter Jacobians use fixed
 // maximum storage so that no evaluation allocates.
 inline constexpr int kMaxModelParams = 96;
+// The most parameters of one image's whole chain (U, F and G together).
+inline constexpr int kMaxChainParams = 192;
 
 // One row per output, one column per model parameter (row-major, as Ceres
 // stores Jacobians).
 template <int kRows>
 using ParamJacobian =
     Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::RowMajor, kRows, kMaxModelParams>;
+// The same for all parameters of a chain.
+template <int kRows>
+using ChainParamJacobian =
+    Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::RowMajor, kRows, kMaxChainParams>;
 
 // What a model's parameter means. `unit` is the unit of the value inside the
 // code (angles in rad; image quantities in the camera's unit, written "iu").

@@ -1,0 +1,208 @@
+// uniat: the command line. Thin: parse flags, call the libraries, print.
+//
+//   uniat project PROJECT --image=ID --points=FILE [--rigorous] [--time]
+//   uniat compare PROJECT [--grid=N] [--json=FILE]
+//   uniat models
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <nlohmann/json.hpp>
+
+#include "adjust/block.h"
+#include "adjust/compare.h"
+#include "io/atomic_file.h"
+#include "io/project.h"
+#include "io/text_table.h"
+#include "models/registry.h"
+
+DEFINE_string(image, "", "project: id of the image to project into.");
+DEFINE_string(points, "", "project: table of object points 'id X Y Z'.");
+DEFINE_bool(rigorous, false, "project: evaluate the chain directly instead of the segment table.");
+DEFINE_bool(time, false, "project: also print projections per second.");
+DEFINE_int32(grid, 11, "compare: grid points per image axis (per height level).");
+DEFINE_string(json, "", "compare: also write the comparison as JSON to this file.");
+
+namespace {
+
+constexpr const char* kUsage =
+    "uniat — photogrammetric computations by Mark & Bauer's universal algorithm\n"
+    "\n"
+    "usage:\n"
+    "  uniat project PROJECT --image=ID --points=FILE [--rigorous] [--time]\n"
+    "      object -> image coordinates of the points (id x y), through the image's\n"
+    "      segment table (or the rigorous chain)\n"
+    "  uniat compare PROJECT [--grid=N] [--json=FILE]\n"
+    "      universal form (segment tables) against the rigorous chain for every image;\n"
+    "      exits 1 if any image exceeds the table tolerance\n"
+    "  uniat models\n"
+    "      the registered models and their parameters\n"
+    "\n"
+    "Flags are gflags: --name=value. docs/FORMATS.md describes the project file.\n";
+
+int Fail(const std::string& message) {
+  std::cerr << "uniat: " << message << "\n";
+  return EXIT_FAILURE;
+}
+
+int RunProject(const std::string& project_path) {
+  if (FLAGS_image.empty()) return Fail("project: --image=ID is required");
+  if (FLAGS_points.empty()) return Fail("project: --points=FILE is required");
+  const uniat::io::Project project = uniat::io::ReadProject(project_path);
+  const uniat::adjust::Block& block = project.block;
+  const int image = block.FindImage(FLAGS_image);
+  if (image < 0) return Fail("project: no image '" + FLAGS_image + "' in " + project_path);
+  const std::vector<uniat::adjust::ObjectPoint> points = uniat::io::ReadPointTable(FLAGS_points);
+
+  uniat::adjust::ImageProjector projector;
+  std::string error;
+  if (!uniat::adjust::ImageProjector::Create(block, image, FLAGS_rigorous, &projector, &error)) {
+    return Fail(error);
+  }
+  if (!FLAGS_rigorous) {
+    const auto& stats = projector.table().stats();
+    std::cerr << "image " << FLAGS_image << ": " << stats.num_segments
+              << " segment(s), max sampled error " << stats.max_error << " "
+              << block.cameras[block.images[image].camera].unit << "\n";
+  }
+  std::ostringstream out;
+  out << std::setprecision(12);
+  int failed = 0;
+  for (const auto& p : points) {
+    Eigen::Vector2d xpk;
+    if (!projector.Project(p.Xbar, &xpk)) {
+      std::cerr << "uniat: point " << p.id << " does not project into image " << FLAGS_image
+                << "\n";
+      ++failed;
+      continue;
+    }
+    out << p.id << " " << xpk[0] << " " << xpk[1] << "\n";
+  }
+  std::cout << out.str();
+  if (projector.outside_count() > 0) {
+    std::cerr << projector.outside_count()
+              << " point(s) outside the table's box were projected rigorously\n";
+  }
+  if (FLAGS_time && !points.empty()) {
+    long n = 0;
+    const auto start = std::chrono::steady_clock::now();
+    double seconds = 0.0;
+    Eigen::Vector2d sink = Eigen::Vector2d::Zero();
+    while (seconds < 0.3) {
+      for (const auto& p : points) {
+        Eigen::Vector2d xpk;
+        if (projector.Project(p.Xbar, &xpk)) sink += xpk;
+        ++n;
+      }
+      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    std::cerr << (FLAGS_rigorous ? "rigorous" : "universal") << ": " << n << " projections in "
+              << seconds << " s = " << std::setprecision(4) << n / seconds
+              << " projections per second" << (sink.allFinite() ? "" : " (non-finite)") << "\n";
+  }
+  return failed > 0 ? 3 : EXIT_SUCCESS;
+}
+
+int RunCompare(const std::string& project_path) {
+  if (FLAGS_grid < 2) return Fail("compare: --grid must be >= 2");
+  const uniat::io::Project project = uniat::io::ReadProject(project_path);
+  uniat::adjust::CompareOptions options;
+  options.grid_per_axis = FLAGS_grid;
+  std::cout << "| image | segments | points | grid | max diff | rms diff | tolerance | unit | |\n"
+               "|---|---:|---:|---:|---:|---:|---:|---|---|\n";
+  const auto results = uniat::adjust::CompareUniversalRigorous(
+      project.block, options, [](const uniat::adjust::ImageComparison& c) {
+        std::ostringstream row;
+        row << std::setprecision(3);
+        if (!c.error.empty()) {
+          row << "| " << c.image_id << " | | | | | | | | " << c.error << " |";
+        } else {
+          row << "| " << c.image_id << " | " << c.segments << " | " << c.num_points << " | "
+              << c.num_grid << " | " << c.max_diff << " | " << c.rms_diff << " | "
+              << c.tolerance << " | " << c.unit << " | " << (c.ok() ? "ok" : "ABOVE TOLERANCE")
+              << " |";
+        }
+        std::cout << row.str() << std::endl;
+      });
+  int bad = 0, segments = 0;
+  double worst = 0.0;
+  nlohmann::json json = nlohmann::json::array();
+  for (const auto& c : results) {
+    if (!c.ok()) ++bad;
+    segments += c.segments;
+    worst = std::max(worst, c.error.empty() ? c.max_diff / c.tolerance : 0.0);
+    json.push_back({{"image", c.image_id},
+                    {"segments", c.segments},
+                    {"build_max_error", c.build_max_error},
+                    {"met_tolerance", c.met_tolerance},
+                    {"points", c.num_points},
+                    {"grid_points", c.num_grid},
+                    {"max_diff", c.max_diff},
+                    {"rms_diff", c.rms_diff},
+                    {"tolerance", c.tolerance},
+                    {"unit", c.unit},
+                    {"ok", c.ok()},
+                    {"error", c.error}});
+  }
+  std::cout << "\n" << results.size() << " image(s), " << segments << " segment(s); worst "
+            << std::setprecision(3) << worst << " of the tolerance; "
+            << (bad == 0 ? "all within tolerance" : std::to_string(bad) + " image(s) not ok")
+            << "\n";
+  if (!FLAGS_json.empty()) {
+    uniat::io::WriteFileAtomically(FLAGS_json,
+                                   nlohmann::json{{"images", json}, {"ok", bad == 0}}.dump(1) + "\n");
+  }
+  return bad == 0 ? EXIT_SUCCESS : 1;
+}
+
+int RunModels() {
+  const auto& registry = uniat::models::DefaultRegistry();
+  auto print = [](const char* kind, const uniat::models::Model& m) {
+    std::cout << kind << " " << m.name() << ": " << m.description() << "\n";
+    for (const auto& p : m.params_info()) {
+      std::cout << "  " << kind << " " << m.name() << " " << p.name << " [" << p.unit
+                << "] default " << p.default_value << (p.adjustable ? " adjustable" : " fixed")
+                << " — " << p.description << "\n";
+    }
+  };
+  for (const auto& n : registry.TransformNames()) print("U", *registry.MakeTransform(n));
+  for (const auto& n : registry.TakingModelNames()) print("F", *registry.MakeTakingModel(n));
+  for (const auto& n : registry.CorrectionNames()) print("G", *registry.MakeCorrection(n));
+  return EXIT_SUCCESS;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage(kUsage);
+  gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
+  google::InitGoogleLogging(argv[0]);
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return EXIT_FAILURE;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "models") return RunModels();
+    if (command == "help" || command == "--help") {
+      std::cout << kUsage;
+      return EXIT_SUCCESS;
+    }
+    if (command != "project" && command != "compare") {
+      return Fail("unknown command '" + command + "' (project, compare, models)");
+    }
+    if (argc != 3) return Fail(command + ": expected exactly one PROJECT file");
+    if (command == "project") return RunProject(argv[2]);
+    return RunCompare(argv[2]);
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+}

@@ -1,0 +1,108 @@
+#include "adjust/block.h"
+
+#include <cmath>
+
+namespace uniat::adjust {
+
+int Block::FindImage(const std::string& id) const {
+  for (int i = 0; i < static_cast<int>(images.size()); ++i) {
+    if (images[i].id == id) return i;
+  }
+  return -1;
+}
+
+int Block::FindCamera(const std::string& id) const {
+  for (int i = 0; i < static_cast<int>(cameras.size()); ++i) {
+    if (cameras[i].id == id) return i;
+  }
+  return -1;
+}
+
+double DefaultTolerance(const std::string& unit) {
+  if (unit == "mm") return 1e-4;
+  if (unit == "um") return 0.1;
+  return 1e-3;  // px
+}
+
+double Block::ToleranceFor(const Image& image) const {
+  if (table_options.tolerance > 0.0) return table_options.tolerance;
+  return DefaultTolerance(cameras[image.camera].unit);
+}
+
+namespace {
+
+bool InExtent(const Eigen::Vector4d& e, const Eigen::Vector2d& xp) {
+  return xp[0] >= e[0] && xp[0] <= e[2] && xp[1] >= e[1] && xp[1] <= e[3];
+}
+
+}  // namespace
+
+bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* error) {
+  const Image& image = block.images[i];
+  const Camera& camera = block.cameras[image.camera];
+  Eigen::Vector3d seen = Eigen::Vector3d::Zero(), all = Eigen::Vector3d::Zero();
+  int n_seen = 0;
+  for (const ObjectPoint& p : block.points) {
+    all += p.Xbar;
+    Eigen::Vector2d xp;
+    if (image.chain.Project(p.Xbar, &xp) && InExtent(camera.extent, xp)) {
+      seen += p.Xbar;
+      ++n_seen;
+    }
+  }
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  if (n_seen > 0) {
+    start = seen / n_seen;
+  } else if (!block.points.empty()) {
+    start = all / static_cast<double>(block.points.size());
+  } else {
+    start = image.chain.eye();
+  }
+  if (!models::FootprintBox(image.chain, camera.extent, block.height_min, block.height_max, start,
+                            box)) {
+    *error = "image " + image.id +
+             ": cannot map its format onto the height range (does it see the block?)";
+    return false;
+  }
+  return true;
+}
+
+bool BuildImageTable(const Block& block, int i, models::SegmentTable* table, models::Box* box,
+                     std::string* error) {
+  if (!ImageFootprint(block, i, box, error)) return false;
+  models::SegmentTableOptions options = block.table_options;
+  options.tolerance = block.ToleranceFor(block.images[i]);
+  if (!models::SegmentTable::Build(block.images[i].chain, *box, options, table, error)) {
+    *error = "image " + block.images[i].id + ": " + *error;
+    return false;
+  }
+  return true;
+}
+
+bool ImageProjector::Create(const Block& block, int image, bool rigorous,
+                            ImageProjector* projector, std::string* error) {
+  ImageProjector p;
+  p.chain_ = &block.images[image].chain;
+  p.rigorous_ = rigorous;
+  if (!rigorous) {
+    models::Box box;
+    if (!BuildImageTable(block, image, &p.table_, &box, error)) return false;
+    const Eigen::Vector3d half = 0.5 * block.table_options.verify_scale * box.size();
+    p.box_.lo = box.centre() - half;
+    p.box_.hi = box.centre() + half;
+  }
+  *projector = std::move(p);
+  return true;
+}
+
+bool ImageProjector::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) const {
+  if (rigorous_) return chain_->Project(Xbar, xpk);
+  if (!box_.Contains(Xbar)) {
+    ++outside_count_;
+    return chain_->Project(Xbar, xpk);
+  }
+  Eigen::Vector2d xp;
+  return table_.ProjectIdeal(Xbar, &xp) && chain_->Correct(xp, xpk);
+}
+
+}  // namespace uniat::adjust

@@ -1,0 +1,90 @@
+// The block: cameras, images (each with its universal chain), object points.
+// This is what the project file describes and what `uniat project`,
+// `uniat compare` and the adjustment work on.
+
+#ifndef UNIAT_ADJUST_BLOCK_H_
+#define UNIAT_ADJUST_BLOCK_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "models/chain.h"
+#include "models/segment_table.h"
+
+namespace uniat::adjust {
+
+struct Camera {
+  std::string id;
+  // Unit of the observed image coordinates x'_k: "px", "mm" or "um".
+  std::string unit = "px";
+  // The image format in observed coordinates: [xmin, ymin, xmax, ymax].
+  Eigen::Vector4d extent = Eigen::Vector4d::Zero();
+};
+
+struct Image {
+  std::string id;
+  int camera = -1;  // index into Block::cameras
+  models::ImageChain chain;
+};
+
+struct ObjectPoint {
+  std::string id;
+  Eigen::Vector3d Xbar = Eigen::Vector3d::Zero();  // object coordinates X̄ (user's system)
+};
+
+struct Block {
+  std::vector<Camera> cameras;
+  std::vector<Image> images;
+  std::vector<ObjectPoint> points;
+  // Range of the third object coordinate X̄3 (heights) the block covers.
+  double height_min = 0.0;
+  double height_max = 0.0;
+  // Segment table options; tolerance <= 0 means the camera unit's default.
+  models::SegmentTableOptions table_options;
+
+  int FindImage(const std::string& id) const;   // -1 if absent
+  int FindCamera(const std::string& id) const;  // -1 if absent
+  // The table tolerance for an image (observed units).
+  double ToleranceFor(const Image& image) const;
+};
+
+// The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.
+double DefaultTolerance(const std::string& unit);
+
+// The object-space box image `i` sees: its format over the block's height
+// range, from the inverse chain. Newton starts at the centroid of the block's
+// points that project into the image (or of all points).
+bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* error);
+
+// The segment table of image `i` over its footprint.
+bool BuildImageTable(const Block& block, int i, models::SegmentTable* table, models::Box* box,
+                     std::string* error);
+
+// Object-to-image projection of one image for the analytical-plotter job:
+// through its segment table inside the table's box, rigorously outside it
+// (where the table's tolerance is not verified).
+class ImageProjector {
+ public:
+  // Builds the table (universal) or nothing (rigorous).
+  static bool Create(const Block& block, int image, bool rigorous, ImageProjector* projector,
+                     std::string* error);
+  // x'_k of X̄ (observed units); false where the chain is undefined.
+  bool Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) const;
+  bool rigorous() const { return rigorous_; }
+  const models::SegmentTable& table() const { return table_; }
+  // Points projected rigorously because they were outside the table's box.
+  long outside_count() const { return outside_count_; }
+
+ private:
+  const models::ImageChain* chain_ = nullptr;
+  models::SegmentTable table_;
+  models::Box box_;  // the table's verified box (its box × verify_scale)
+  bool rigorous_ = true;
+  mutable long outside_count_ = 0;
+};
+
+}  // namespace uniat::adjust
+
+#endif  // UNIAT_ADJUST_BLOCK_H_

@@ -1,0 +1,150 @@
+#include "adjust/universal_residual.h"
+
+namespace uniat::adjust {
+namespace {
+
+struct BlockColumns {
+  int offset;  // column offset in the chain's J_p
+  int size;
+};
+
+std::vector<BlockColumns> StageColumns(const models::ImageChain& chain) {
+  std::vector<BlockColumns> out;
+  for (size_t i = 0; i < chain.U().size(); ++i) {
+    const int n = chain.U()[i].model->num_params();
+    if (n > 0) out.push_back({chain.U_offset(static_cast<int>(i)), n});
+  }
+  if (chain.F().model->num_params() > 0) {
+    out.push_back({chain.F_offset(), chain.F().model->num_params()});
+  }
+  for (size_t i = 0; i < chain.G().size(); ++i) {
+    const int n = chain.G()[i].model->num_params();
+    if (n > 0) out.push_back({chain.G_offset(static_cast<int>(i)), n});
+  }
+  return out;
+}
+
+void SetBlockSizes(const models::ImageChain& chain, std::vector<int32_t>* sizes) {
+  sizes->clear();
+  sizes->push_back(3);
+  for (int n : ChainParameterBlockSizes(chain)) sizes->push_back(n);
+}
+
+// Writes −S·J_p into the stage blocks' Jacobians (row-major 2 × size each).
+void WriteStageJacobians(const models::ImageChain& chain, const Eigen::Matrix2d& S,
+                         const models::ChainParamJacobian<2>& J_p, double** jacobians) {
+  const std::vector<BlockColumns> columns = StageColumns(chain);
+  for (size_t b = 0; b < columns.size(); ++b) {
+    double* out = jacobians[b + 1];
+    if (out == nullptr) continue;
+    Eigen::Map<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>> J(out, 2,
+                                                                             columns[b].size);
+    J = -S * J_p.middleCols(columns[b].offset, columns[b].size);
+  }
+}
+
+bool AnyStageJacobian(double** jacobians, int num_blocks) {
+  if (jacobians == nullptr) return false;
+  for (int b = 1; b < num_blocks; ++b) {
+    if (jacobians[b] != nullptr) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<double*> ChainParameterBlocks(models::ImageChain* chain) {
+  std::vector<double*> blocks;
+  for (size_t i = 0; i < chain->U().size(); ++i) {
+    if (chain->U()[i].model->num_params() > 0) {
+      blocks.push_back(chain->mutable_U_params(static_cast<int>(i)).data());
+    }
+  }
+  if (chain->F().model->num_params() > 0) blocks.push_back(chain->mutable_F_params().data());
+  for (size_t i = 0; i < chain->G().size(); ++i) {
+    if (chain->G()[i].model->num_params() > 0) {
+      blocks.push_back(chain->mutable_G_params(static_cast<int>(i)).data());
+    }
+  }
+  return blocks;
+}
+
+std::vector<int> ChainParameterBlockSizes(const models::ImageChain& chain) {
+  std::vector<int> sizes;
+  for (const BlockColumns& c : StageColumns(chain)) sizes.push_back(c.size);
+  return sizes;
+}
+
+UniversalResidual::UniversalResidual(const models::ImageChain* chain,
+                                     const models::SegmentTable* table,
+                                     const Eigen::Vector2d& xp_obs,
+                                     const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), table_(table), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  set_num_residuals(2);
+  SetBlockSizes(*chain, mutable_parameter_block_sizes());
+}
+
+bool UniversalResidual::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  const Eigen::Map<const Eigen::Vector3d> Xbar(parameters[0]);
+  Eigen::Vector2d xp, xpk;
+  Eigen::Matrix<double, 2, 3> J_form;
+  if (!table_->Find(Xbar).EvaluateWithJacobian(Xbar, &xp, &J_form)) return false;
+  const int num_blocks = static_cast<int>(parameter_block_sizes().size());
+  const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);
+  Eigen::Matrix2d G_xp;
+  models::ChainParamJacobian<2> J_p;
+  if (!chain_->EvaluateCorrection(xp, &xpk, &G_xp, stage_jacobians ? &J_p : nullptr)) {
+    return false;
+  }
+  Eigen::Map<Eigen::Vector2d> r(residuals);
+  r = sqrt_info_ * (xp_obs_ - xpk);
+  if (jacobians == nullptr) return true;
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
+    J_X = -sqrt_info_ * G_xp * J_form;
+  }
+  if (!stage_jacobians) return true;
+  // Image parameters: the model at the point.
+  models::IdealDerivatives d;
+  if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
+  const int num_G = static_cast<int>(J_p.cols());
+  models::ChainParamJacobian<2> J_all;
+  J_all.setZero(2, chain_->num_params());
+  J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
+  if (num_G > 0) J_all.rightCols(num_G) = J_p;
+  WriteStageJacobians(*chain_, sqrt_info_, J_all, jacobians);
+  return true;
+}
+
+RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
+                                             const Eigen::Vector2d& xp_obs,
+                                             const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  set_num_residuals(2);
+  SetBlockSizes(*chain, mutable_parameter_block_sizes());
+}
+
+bool RigorousChainResidual::Evaluate(double const* const* parameters, double* residuals,
+                                     double** jacobians) const {
+  const Eigen::Map<const Eigen::Vector3d> Xbar(parameters[0]);
+  if (jacobians == nullptr) {
+    Eigen::Vector2d xpk;
+    if (!chain_->Project(Xbar, &xpk)) return false;
+    Eigen::Map<Eigen::Vector2d> r(residuals);
+  r = sqrt_info_ * (xp_obs_ - xpk);
+    return true;
+  }
+  models::ChainDerivatives d;
+  if (!chain_->Evaluate(Xbar, models::Order::kFirst, &d)) return false;
+  Eigen::Map<Eigen::Vector2d> r(residuals);
+  r = sqrt_info_ * (xp_obs_ - d.xpk);
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
+    J_X = -sqrt_info_ * d.J_X;
+  }
+  WriteStageJacobians(*chain_, sqrt_info_, d.J_p, jacobians);
+  return true;
+}
+
+}  // namespace uniat::adjust

@@ -1,0 +1,67 @@
+// The universal residual (../shared/DESIGN.md "In the solver"): one Ceres
+// cost function for every image type,
+//
+//   r = S · (x'_k,obs − G(T(X̄))),
+//
+// T the image's segment table (the Taylor form of F∘U), G applied exactly,
+// S = Σ^(-1/2) of the observation (whitened, so ceres::Covariance applies).
+// ∂r/∂X̄ comes from the Taylor form; ∂r/∂(image parameters) from the model at
+// the point (ImageChain::EvaluateIdeal: frame in closed form).
+//
+// Parameter blocks: X̄ (3, object units), then one block per chain stage that
+// has parameters, in chain order U_1 … U_n, F, G_1 … G_m. Each stage block
+// IS that stage's parameter vector in the chain (ChainParameterBlocks), so
+// the chain sees Ceres' values once the evaluation callback of the solver
+// has refreshed it and rebuilt the table.
+
+#ifndef UNIAT_ADJUST_UNIVERSAL_RESIDUAL_H_
+#define UNIAT_ADJUST_UNIVERSAL_RESIDUAL_H_
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/cost_function.h>
+
+#include "models/chain.h"
+#include "models/segment_table.h"
+
+namespace uniat::adjust {
+
+// The stage parameter vectors of `chain` that have parameters, in chain
+// order (the blocks after X̄), with their sizes.
+std::vector<double*> ChainParameterBlocks(models::ImageChain* chain);
+std::vector<int> ChainParameterBlockSizes(const models::ImageChain& chain);
+
+class UniversalResidual final : public ceres::CostFunction {
+ public:
+  // `chain` and `table` must outlive the residual.
+  UniversalResidual(const models::ImageChain* chain, const models::SegmentTable* table,
+                    const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  const models::ImageChain* chain_;
+  const models::SegmentTable* table_;
+  Eigen::Vector2d xp_obs_;     // x'_k as measured (observed units)
+  Eigen::Matrix2d sqrt_info_;  // Σ^(-1/2)
+};
+
+// The rigorous reference: the same residual and blocks with the chain
+// evaluated directly (no table).
+class RigorousChainResidual final : public ceres::CostFunction {
+ public:
+  RigorousChainResidual(const models::ImageChain* chain, const Eigen::Vector2d& xp_obs,
+                        const Eigen::Matrix2d& sqrt_info);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  const models::ImageChain* chain_;
+  Eigen::Vector2d xp_obs_;
+  Eigen::Matrix2d sqrt_info_;
+};
+
+}  // namespace uniat::adjust
+
+#endif  // UNIAT_ADJUST_UNIVERSAL_RESIDUAL_H_

@@ -1,0 +1,413 @@
+#include "io/project.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "io/json_document.h"
+#include "io/read_error.h"
+#include "io/text_table.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Resolve(const std::string& project_path, const std::string& file) {
+  const std::filesystem::path p(file);
+  if (p.is_absolute()) return file;
+  return (std::filesystem::path(project_path).parent_path() / p).string();
+}
+
+double Number(const JsonDocument& doc, const json& v, const std::string& ptr,
+              const std::string& what) {
+  if (!v.is_number()) doc.Fail(ptr, what + " must be a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) doc.Fail(ptr, what + " is not finite");
+  return x;
+}
+
+std::string String(const JsonDocument& doc, const json& obj, const std::string& ptr,
+                   const std::string& key) {
+  if (!obj.contains(key)) doc.Fail(ptr, "missing \"" + key + "\"");
+  if (!obj[key].is_string() || obj[key].get<std::string>().empty()) {
+    doc.Fail(ptr + "/" + key, "\"" + key + "\" must be a non-empty string");
+  }
+  return obj[key].get<std::string>();
+}
+
+// Named parameter values as given in a file (already in code units).
+using GivenParams = std::map<std::string, double>;
+
+GivenParams ReadParams(const JsonDocument& doc, const json& obj, const std::string& ptr,
+                       const models::Model& model, AngleUnit unit, bool allow_rotation) {
+  GivenParams given;
+  if (!obj.contains("params")) return given;
+  const json& params = obj["params"];
+  const std::string pptr = ptr + "/params";
+  if (!params.is_object()) doc.Fail(pptr, "\"params\" must be an object of name: value");
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    const std::string& name = it.key();
+    const std::string vptr = pptr + "/" + name;
+    const bool rotation = allow_rotation && (name == "omega" || name == "phi" || name == "kappa");
+    const int index = model.ParamIndex(name);
+    if (index < 0 && !rotation) {
+      std::string names;
+      for (const auto& p : model.params_info()) names += (names.empty() ? "" : " ") + p.name;
+      if (allow_rotation) names += " omega phi kappa";
+      doc.Fail(vptr, "model '" + model.name() + "' has no parameter '" + name +
+                         "' (it has: " + names + ")");
+    }
+    double v = Number(doc, it.value(), vptr, "parameter '" + name + "'");
+    if (rotation || model.params_info()[index].unit == "rad") v *= RadiansPer(unit);
+    given[name] = v;
+  }
+  return given;
+}
+
+bool HasQuaternion(const models::Model& m) {
+  return m.ParamIndex("qw") >= 0 && m.ParamIndex("qx") >= 0 && m.ParamIndex("qy") >= 0 &&
+         m.ParamIndex("qz") >= 0;
+}
+
+// Defaults, then the given values; ω φ κ become the quaternion.
+std::vector<double> ResolveParams(const JsonDocument& doc, const std::string& ptr,
+                                  const models::Model& model, const GivenParams& given) {
+  std::vector<double> values = model.DefaultParams();
+  for (const auto& [name, v] : given) {
+    const int index = model.ParamIndex(name);
+    if (index >= 0) values[index] = v;
+  }
+  const int n_opk = static_cast<int>(given.count("omega") + given.count("phi") + given.count("kappa"));
+  if (n_opk > 0) {
+    if (n_opk != 3) doc.Fail(ptr, "give all of omega, phi, kappa (or none)");
+    if (given.count("qw") || given.count("qx") || given.count("qy") || given.count("qz")) {
+      doc.Fail(ptr, "give the rotation either as omega phi kappa or as qw qx qy qz, not both");
+    }
+    double q[4];
+    models::QuaternionFromOmegaPhiKappa(given.at("omega"), given.at("phi"), given.at("kappa"), q);
+    for (int i = 0; i < 4; ++i) values[model.ParamIndex(std::string("q") + "wxyz"[i])] = q[i];
+  } else if (HasQuaternion(model)) {
+    const double n = std::sqrt(values[model.ParamIndex("qw")] * values[model.ParamIndex("qw")] +
+                               values[model.ParamIndex("qx")] * values[model.ParamIndex("qx")] +
+                               values[model.ParamIndex("qy")] * values[model.ParamIndex("qy")] +
+                               values[model.ParamIndex("qz")] * values[model.ParamIndex("qz")]);
+    if (!(n > 0.0)) doc.Fail(ptr, "the quaternion qw qx qy qz must not be zero");
+    for (const char* c : {"qw", "qx", "qy", "qz"}) values[model.ParamIndex(c)] /= n;
+  }
+  return values;
+}
+
+struct CameraSpec {
+  adjust::Camera camera;
+  std::shared_ptr<const models::TakingModel> F;
+  GivenParams F_given;
+  std::string ptr;
+  std::vector<std::shared_ptr<const models::ImageCorrection>> G;
+  std::vector<GivenParams> G_given;
+  std::vector<std::string> G_ptr;
+};
+
+CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string& ptr,
+                      const models::ModelRegistry& registry, AngleUnit unit) {
+  if (!c.is_object()) doc.Fail(ptr, "a camera must be an object");
+  CameraSpec spec;
+  spec.ptr = ptr;
+  spec.camera.id = String(doc, c, ptr, "id");
+  const std::string model = c.contains("model") ? String(doc, c, ptr, "model") : "frame";
+  spec.F = registry.MakeTakingModel(model);
+  if (!spec.F) doc.Fail(ptr + "/model", "unknown taking model '" + model + "'");
+  spec.camera.unit = c.contains("unit") ? String(doc, c, ptr, "unit") : "px";
+  if (spec.camera.unit != "px" && spec.camera.unit != "mm" && spec.camera.unit != "um") {
+    doc.Fail(ptr + "/unit", "camera unit must be px, mm or um, not '" + spec.camera.unit + "'");
+  }
+  if (!c.contains("extent")) {
+    doc.Fail(ptr, "camera '" + spec.camera.id +
+                      "': missing \"extent\" [xmin, ymin, xmax, ymax] (image format)");
+  }
+  const json& e = c["extent"];
+  if (!e.is_array() || e.size() != 4) {
+    doc.Fail(ptr + "/extent", "\"extent\" must be [xmin, ymin, xmax, ymax]");
+  }
+  for (int i = 0; i < 4; ++i) {
+    spec.camera.extent[i] = Number(doc, e[i], ptr + "/extent/" + std::to_string(i), "extent");
+  }
+  if (!(spec.camera.extent[2] > spec.camera.extent[0] &&
+        spec.camera.extent[3] > spec.camera.extent[1])) {
+    doc.Fail(ptr + "/extent", "\"extent\" must have xmax > xmin and ymax > ymin");
+  }
+  spec.F_given = ReadParams(doc, c, ptr, *spec.F, unit, HasQuaternion(*spec.F));
+  if (c.contains("corrections")) {
+    const json& list = c["corrections"];
+    if (!list.is_array()) doc.Fail(ptr + "/corrections", "\"corrections\" must be a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string gptr = ptr + "/corrections/" + std::to_string(i);
+      if (!list[i].is_object()) doc.Fail(gptr, "a correction must be an object");
+      const std::string name = String(doc, list[i], gptr, "model");
+      auto G = registry.MakeCorrection(name);
+      if (!G) doc.Fail(gptr + "/model", "unknown image correction '" + name + "'");
+      spec.G_given.push_back(ReadParams(doc, list[i], gptr, *G, unit, false));
+      spec.G.push_back(std::move(G));
+      spec.G_ptr.push_back(gptr);
+    }
+  }
+  return spec;
+}
+
+std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
+    const JsonDocument& doc, const json& root, const models::ModelRegistry& registry,
+    AngleUnit unit) {
+  std::vector<models::Stage<models::ObjectTransform>> U;
+  if (!root.contains("object_system")) return U;
+  json list = root["object_system"];
+  std::string base = "/object_system";
+  const bool single = list.is_object();
+  if (single) list = json::array({list});
+  if (!list.is_array()) doc.Fail(base, "\"object_system\" must be a transform or a list of them");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string ptr = single ? base : base + "/" + std::to_string(i);
+    if (!list[i].is_object()) doc.Fail(ptr, "a transform must be an object");
+    const std::string name = String(doc, list[i], ptr, "model");
+    auto model = registry.MakeTransform(name);
+    if (!model) doc.Fail(ptr + "/model", "unknown object transform '" + name + "'");
+    const GivenParams given = ReadParams(doc, list[i], ptr, *model, unit, false);
+    models::Stage<models::ObjectTransform> stage;
+    stage.params = ResolveParams(doc, ptr, *model, given);
+    stage.model = std::move(model);
+    U.push_back(std::move(stage));
+  }
+  return U;
+}
+
+struct ImageSpec {
+  std::string id;
+  std::string camera;
+  GivenParams given;
+  std::string ptr;   // JSON pointer, for inline images
+  std::string file;  // table file, for tabulated images
+  int line = 0;
+};
+
+std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
+                                      const std::map<std::string, CameraSpec>& cameras,
+                                      AngleUnit unit) {
+  std::vector<ImageSpec> out;
+  if (!root.contains("images")) doc.Fail("", "missing \"images\" (a list, or a table file)");
+  const json& images = root["images"];
+  if (images.is_string()) {
+    const std::string file = Resolve(doc.path(), images.get<std::string>());
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() < 8) {
+        throw ReadError(file, row.line, "expected 'id camera X0 Y0 Z0 omega phi kappa'");
+      }
+      ImageSpec s;
+      s.id = row.fields[0];
+      s.camera = row.fields[1];
+      s.file = file;
+      s.line = row.line;
+      const char* names[6] = {"X0", "Y0", "Z0", "omega", "phi", "kappa"};
+      for (int k = 0; k < 6; ++k) {
+        double v = ParseNumber(file, row, 2 + k, names[k]);
+        if (k >= 3) v *= RadiansPer(unit);
+        s.given[names[k]] = v;
+      }
+      if (!cameras.count(s.camera)) {
+        throw ReadError(file, row.line, "image '" + s.id + "': unknown camera '" + s.camera + "'");
+      }
+      out.push_back(s);
+    }
+    return out;
+  }
+  if (!images.is_array()) doc.Fail("/images", "\"images\" must be a list or a table file name");
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string ptr = "/images/" + std::to_string(i);
+    const json& im = images[i];
+    if (!im.is_object()) doc.Fail(ptr, "an image must be an object");
+    ImageSpec s;
+    s.id = String(doc, im, ptr, "id");
+    s.camera = String(doc, im, ptr, "camera");
+    s.ptr = ptr;
+    auto cam = cameras.find(s.camera);
+    if (cam == cameras.end()) {
+      doc.Fail(ptr + "/camera", "image '" + s.id + "': unknown camera '" + s.camera + "'");
+    }
+    s.given = ReadParams(doc, im, ptr, *cam->second.F, unit, HasQuaternion(*cam->second.F));
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+double RadiansPer(AngleUnit unit) {
+  switch (unit) {
+    case AngleUnit::kRad:
+      return 1.0;
+    case AngleUnit::kDeg:
+      return kPi / 180.0;
+    case AngleUnit::kGon:
+      return kPi / 200.0;
+  }
+  return 1.0;
+}
+
+bool ParseAngleUnit(const std::string& text, AngleUnit* unit) {
+  if (text == "rad") {
+    *unit = AngleUnit::kRad;
+  } else if (text == "deg") {
+    *unit = AngleUnit::kDeg;
+  } else if (text == "gon") {
+    *unit = AngleUnit::kGon;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry& registry) {
+  const std::string& path = doc.path();
+  Project project;
+  project.path = path;
+  const json& root = doc.root();
+  if (!root.is_object()) doc.Fail("", "a project must be a JSON object");
+  if (!root.contains("uniat_project")) {
+    doc.Fail("", "missing \"uniat_project\": 1 (is this a uniat project file?)");
+  }
+  if (!root["uniat_project"].is_number_integer() || root["uniat_project"].get<int>() != 1) {
+    doc.Fail("/uniat_project", "unsupported project version (this uniat reads version 1)");
+  }
+  if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
+  if (!root["angle_unit"].is_string() ||
+      !ParseAngleUnit(root["angle_unit"].get<std::string>(), &project.angle_unit)) {
+    doc.Fail("/angle_unit", "\"angle_unit\" must be deg, gon or rad");
+  }
+  const AngleUnit unit = project.angle_unit;
+  adjust::Block& block = project.block;
+
+  const auto U = ReadObjectSystem(doc, root, registry, unit);
+
+  if (!root.contains("cameras") || !root["cameras"].is_array() || root["cameras"].empty()) {
+    doc.Fail(root.contains("cameras") ? "/cameras" : "", "\"cameras\" must be a non-empty list");
+  }
+  std::map<std::string, CameraSpec> cameras;
+  for (size_t i = 0; i < root["cameras"].size(); ++i) {
+    const std::string ptr = "/cameras/" + std::to_string(i);
+    CameraSpec spec = ReadCamera(doc, root["cameras"][i], ptr, registry, unit);
+    if (cameras.count(spec.camera.id)) {
+      doc.Fail(ptr + "/id", "duplicate camera id '" + spec.camera.id + "'");
+    }
+    block.cameras.push_back(spec.camera);
+    cameras.emplace(spec.camera.id, std::move(spec));
+  }
+
+  std::set<std::string> image_ids;
+  for (const ImageSpec& s : ReadImageSpecs(doc, root, cameras, unit)) {
+    auto fail = [&](const std::string& message) {
+      if (!s.file.empty()) throw ReadError(s.file, s.line, message);
+      doc.Fail(s.ptr, message);
+    };
+    if (!image_ids.insert(s.id).second) fail("duplicate image id '" + s.id + "'");
+    const CameraSpec& cam = cameras.at(s.camera);
+    GivenParams F_given = cam.F_given;
+    for (const auto& [name, v] : s.given) F_given[name] = v;
+    // Image rotation replaces a camera-level one entirely.
+    if (s.given.count("omega")) {
+      for (const char* q : {"qw", "qx", "qy", "qz"}) F_given.erase(q);
+    }
+    models::Stage<models::TakingModel> F;
+    F.model = cam.F;
+    F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given);
+    std::vector<models::Stage<models::ImageCorrection>> G;
+    for (size_t g = 0; g < cam.G.size(); ++g) {
+      GivenParams given = cam.G_given[g];
+      for (const auto& info : cam.G[g]->params_info()) {
+        const int fi = cam.F->ParamIndex(info.name);
+        if (fi >= 0 && !given.count(info.name)) given[info.name] = F.params[fi];
+      }
+      models::Stage<models::ImageCorrection> stage;
+      stage.model = cam.G[g];
+      stage.params = ResolveParams(doc, cam.G_ptr[g], *cam.G[g], given);
+      G.push_back(std::move(stage));
+    }
+    adjust::Image image;
+    image.id = s.id;
+    image.camera = block.FindCamera(s.camera);
+    image.chain = models::ImageChain(U, F, G);
+    std::string error;
+    if (!image.chain.Check(&error)) fail("image '" + s.id + "': " + error);
+    block.images.push_back(std::move(image));
+  }
+  if (block.images.empty()) doc.Fail("/images", "the project has no images");
+
+  if (root.contains("points")) {
+    const json& pts = root["points"];
+    if (!pts.is_string()) doc.Fail("/points", "\"points\" must name a table file 'id X Y Z'");
+    block.points = ReadPointTable(Resolve(path, pts.get<std::string>()));
+  }
+
+  if (root.contains("height_range")) {
+    const json& h = root["height_range"];
+    if (!h.is_array() || h.size() != 2) {
+      doc.Fail("/height_range", "\"height_range\" must be [min, max] (object units)");
+    }
+    block.height_min = Number(doc, h[0], "/height_range/0", "height_range");
+    block.height_max = Number(doc, h[1], "/height_range/1", "height_range");
+    if (!(block.height_max >= block.height_min)) {
+      doc.Fail("/height_range", "\"height_range\" must have max >= min");
+    }
+  } else if (!block.points.empty()) {
+    block.height_min = block.height_max = block.points[0].Xbar[2];
+    for (const auto& p : block.points) {
+      block.height_min = std::min(block.height_min, p.Xbar[2]);
+      block.height_max = std::max(block.height_max, p.Xbar[2]);
+    }
+  } else {
+    doc.Fail("", "missing \"height_range\" [min, max] (and no points to take it from)");
+  }
+
+  block.table_options.tolerance = 0.0;  // the camera unit's default
+  if (root.contains("segments")) {
+    const json& s = root["segments"];
+    if (!s.is_object()) doc.Fail("/segments", "\"segments\" must be an object");
+    for (auto it = s.begin(); it != s.end(); ++it) {
+      const std::string ptr = "/segments/" + it.key();
+      if (it.key() == "tolerance") {
+        block.table_options.tolerance = Number(doc, it.value(), ptr, "tolerance");
+        if (!(block.table_options.tolerance > 0.0)) doc.Fail(ptr, "tolerance must be > 0");
+      } else if (it.key() == "max_segments") {
+        if (!it.value().is_number_integer() || it.value().get<int>() < 1) {
+          doc.Fail(ptr, "max_segments must be a positive integer");
+        }
+        block.table_options.max_segments = it.value().get<int>();
+      } else if (it.key() == "verify_scale") {
+        block.table_options.verify_scale = Number(doc, it.value(), ptr, "verify_scale");
+        if (!(block.table_options.verify_scale >= 1.0 && block.table_options.verify_scale <= 4.0)) {
+          doc.Fail(ptr, "verify_scale must lie in [1, 4]");
+        }
+      } else {
+        doc.Fail(ptr, "unknown segments setting '" + it.key() +
+                          "' (tolerance, max_segments, verify_scale)");
+      }
+    }
+  }
+  return project;
+}
+
+}  // namespace
+
+Project ReadProject(const std::string& path, const models::ModelRegistry& registry) {
+  return ProjectFromDocument(JsonDocument::Read(path), registry);
+}
+
+Project ParseProject(const std::string& text, const std::string& path,
+                     const models::ModelRegistry& registry) {
+  return ProjectFromDocument(JsonDocument::Parse(text, path), registry);
+}
+
+}  // namespace uniat::io
