@@ -1,0 +1,8 @@
+# Google Benchmark programs (run by `make bench`; nothing here is installed).
+#
+# projection_benchmark: object -> image projections and the solver's residual
+# evaluations (value + Jacobians), table vs rigorous vs textbook baseline; it
+# prints a Markdown table of ratios against the baselines after the runs.
+
+add_executable(projection_benchmark projection_benchmark.cc)
+target_link_libraries(projection_benchmark PRIVATE uniat_adjust benchmark::benchmark)
