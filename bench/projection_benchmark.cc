@@ -518,20 +518,6 @@ void BM_3_BrownEvaluateFirst(benchmark::State& state) {
   SetItems(state);
 }
 
-// What UniversalResidual::Evaluate's WriteStageJacobians pays per call to
-// list the stage columns (StageColumns builds a std::vector each time):
-// ChainParameterBlockSizes does the same walk plus one more vector.
-void BM_3_ChainParameterBlockSizesHB(benchmark::State& state) {
-  const Setup& s = GetSetup();
-  for (auto _ : state) {
-    for (size_t i = 0; i < s.points.size(); ++i) {
-      std::vector<int> sizes = adjust::ChainParameterBlockSizes(s.hb);
-      benchmark::DoNotOptimize(sizes.data());
-    }
-  }
-  SetItems(state);
-}
-
 // Value-only U and G of the hb chain (ImageChain::Project's stages).
 void BM_3_HelmertApply(benchmark::State& state) {
   const Setup& s = GetSetup();
@@ -915,8 +901,6 @@ const std::vector<Entry>& Entries() {
        "GeneratedTransform<Helmert>::Evaluate(kFirst) (Jets)"},
       {"3_brown_evaluate_first", BM_3_BrownEvaluateFirst,
        "GeneratedCorrection<Brown>::Evaluate(kFirst) (Jets)"},
-      {"3_chain_parameter_block_sizes_hb", BM_3_ChainParameterBlockSizesHB,
-       "ChainParameterBlockSizes(hb): vector walk + allocations"},
       {"3_helmert_apply", BM_3_HelmertApply, "GeneratedTransform<Helmert>::Apply (value)"},
       {"3_brown_apply", BM_3_BrownApply, "GeneratedCorrection<Brown>::Apply (value)"},
       {"4_autodiff_collinearity_ceres_rotate", BM_4_AutodiffCeresRotate,
