@@ -3,6 +3,8 @@
 //   uniat project PROJECT --image=ID --points=FILE [--rigorous] [--time]
 //   uniat compare PROJECT [--grid=N] [--json=FILE]
 //   uniat models
+//   uniat adjust PROJECT --out=DIR [solver flags]
+//   uniat simulate frame-block --out=DIR [--seed=N]
 
 #include <chrono>
 #include <cstdio>
@@ -17,10 +19,14 @@
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
 
+#include "adjust/adjustment.h"
 #include "adjust/block.h"
 #include "adjust/compare.h"
+#include "adjust/simulate.h"
 #include "io/atomic_file.h"
 #include "io/project.h"
+#include "io/project_writer.h"
+#include "io/report.h"
 #include "io/text_table.h"
 #include "models/registry.h"
 
@@ -30,6 +36,18 @@ DEFINE_bool(rigorous, false, "project: evaluate the chain directly instead of th
 DEFINE_bool(time, false, "project: also print projections per second.");
 DEFINE_int32(grid, 11, "compare: grid points per image axis (per height level).");
 DEFINE_string(json, "", "compare: also write the comparison as JSON to this file.");
+DEFINE_string(out, "", "adjust, simulate: output folder.");
+DEFINE_string(residual, "universal", "adjust: universal (segment tables) or rigorous.");
+DEFINE_string(linear_solver, "sparse_schur",
+              "adjust: sparse_schur, dense_schur, iterative_schur, sparse_normal_cholesky, dense_qr.");
+DEFINE_string(preconditioner, "schur_jacobi", "adjust: preconditioner of iterative_schur.");
+DEFINE_int32(num_iterations, 50, "adjust: maximum solver iterations.");
+DEFINE_int32(num_threads, 0, "adjust: threads (0: all cores).");
+DEFINE_string(robustify, "none", "adjust: robust loss none, huber or cauchy.");
+DEFINE_double(robust_scale, 3.0, "adjust: robust loss scale in units of sigma.");
+DEFINE_double(flag_threshold, 3.0, "adjust: flag observations with |v/sigma| above this.");
+DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covariance).");
+DEFINE_int32(seed, 1, "simulate: random seed.");
 
 namespace {
 
@@ -45,6 +63,13 @@ constexpr const char* kUsage =
     "      exits 1 if any image exceeds the table tolerance\n"
     "  uniat models\n"
     "      the registered models and their parameters\n"
+    "  uniat adjust PROJECT --out=DIR [--residual=universal|rigorous] [--linear_solver=...]\n"
+    "               [--preconditioner=...] [--num_iterations=N] [--num_threads=N]\n"
+    "               [--robustify=none|huber|cauchy] [--robust_scale=S] [--flag_threshold=T]\n"
+    "      block adjustment; writes DIR/report.md, report.json, images.txt, points.txt,\n"
+    "      residuals.txt\n"
+    "  uniat simulate frame-block --out=DIR [--seed=N]\n"
+    "      a synthetic block with its truth\n"
     "\n"
     "Flags are gflags: --name=value. docs/FORMATS.md describes the project file.\n";
 
@@ -163,6 +188,63 @@ int RunCompare(const std::string& project_path) {
   return bad == 0 ? EXIT_SUCCESS : 1;
 }
 
+bool IsSet(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; }
+
+int RunAdjust(const std::string& project_path) {
+  if (FLAGS_out.empty()) return Fail("adjust: --out=DIR is required");
+  uniat::io::Project project = uniat::io::ReadProject(project_path);
+  for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
+  uniat::adjust::AdjustOptions options = project.adjust_options;
+  if (IsSet("residual") && !uniat::adjust::ParseResidualKind(FLAGS_residual, &options.residual)) {
+    return Fail("adjust: --residual must be universal or rigorous");
+  }
+  if (IsSet("robustify") && !uniat::adjust::ParseLossKind(FLAGS_robustify, &options.loss)) {
+    return Fail("adjust: --robustify must be none, huber or cauchy");
+  }
+  if (IsSet("linear_solver")) options.linear_solver = FLAGS_linear_solver;
+  if (IsSet("preconditioner")) options.preconditioner = FLAGS_preconditioner;
+  if (IsSet("num_iterations")) options.num_iterations = FLAGS_num_iterations;
+  if (IsSet("num_threads")) options.num_threads = FLAGS_num_threads;
+  if (IsSet("robust_scale")) options.loss_scale = FLAGS_robust_scale;
+  if (IsSet("flag_threshold")) options.flag_threshold = FLAGS_flag_threshold;
+  if (IsSet("covariance")) options.compute_covariance = FLAGS_covariance;
+  std::string error;
+  if (!options.Check(&error)) return Fail("adjust: " + error);
+  std::cout << "uniat adjust: " << project.block.images.size() << " images, "
+            << project.block.points.size() << " points, " << project.block.observations.size()
+            << " observations; " << uniat::adjust::ToString(options.residual) << " residual"
+            << std::endl;
+  uniat::adjust::AdjustResult result;
+  if (!uniat::adjust::Adjust(options, &project.block, &result, &error)) return Fail(error);
+  uniat::io::WriteAdjustmentOutputs(FLAGS_out, project, options, result);
+  std::cout << "\n" << result.summary.BriefReport() << "\n"
+            << "sigma0 " << std::setprecision(4) << result.sigma0 << ", redundancy "
+            << result.redundancy << ", RMS image residual " << result.rms_image_residual << " "
+            << (project.block.cameras.empty() ? "" : project.block.cameras[0].unit) << ", "
+            << result.flagged.size() << " flagged\n"
+            << "datum: " << result.datum << "\n";
+  if (result.check_points.count > 0) {
+    std::cout << "check points: " << result.check_points.count << ", RMSE X " << result.check_points.rmse_x
+              << " Y " << result.check_points.rmse_y << " Z " << result.check_points.rmse_z << "\n";
+  }
+  std::cout << "wrote " << FLAGS_out << "/{report.md,report.json,images.txt,points.txt,residuals.txt}\n";
+  return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
+}
+
+int RunSimulate(const std::string& kind) {
+  if (FLAGS_out.empty()) return Fail("simulate: --out=DIR is required");
+  if (kind != "frame-block") return Fail("simulate: unknown block '" + kind + "' (frame-block)");
+  uniat::adjust::FrameBlockOptions options;
+  options.seed = static_cast<uint32_t>(FLAGS_seed);
+  const uniat::adjust::SimulatedBlock sim = uniat::adjust::SimulateFrameBlock(options);
+  uniat::io::WriteProject(FLAGS_out, sim.block, sim.description);
+  uniat::io::WriteTruth(FLAGS_out, sim.truth);
+  std::cout << sim.description << ": " << sim.block.images.size() << " images, "
+            << sim.block.points.size() << " points, " << sim.block.observations.size()
+            << " observations -> " << FLAGS_out << "/project.json\n";
+  return EXIT_SUCCESS;
+}
+
 int RunModels() {
   const auto& registry = uniat::models::DefaultRegistry();
   auto print = [](const char* kind, const uniat::models::Model& m) {
@@ -196,11 +278,17 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return EXIT_SUCCESS;
     }
-    if (command != "project" && command != "compare") {
-      return Fail("unknown command '" + command + "' (project, compare, models)");
+    if (command != "project" && command != "compare" && command != "adjust" &&
+        command != "simulate") {
+      return Fail("unknown command '" + command + "' (project, compare, adjust, simulate, models)");
     }
-    if (argc != 3) return Fail(command + ": expected exactly one PROJECT file");
+    if (argc != 3) {
+      return Fail(command + (command == "simulate" ? ": expected exactly one block kind (frame-block)"
+                                                   : ": expected exactly one PROJECT file"));
+    }
     if (command == "project") return RunProject(argv[2]);
+    if (command == "adjust") return RunAdjust(argv[2]);
+    if (command == "simulate") return RunSimulate(argv[2]);
     return RunCompare(argv[2]);
   } catch (const std::exception& e) {
     return Fail(e.what());

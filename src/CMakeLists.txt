@@ -20,6 +20,9 @@ target_link_libraries(uniat_models PUBLIC Ceres::ceres)
 add_library(uniat_adjust
   adjust/block.cc
   adjust/compare.cc
+  adjust/parameter_space.cc
+  adjust/adjustment.cc
+  adjust/simulate.cc
   adjust/universal_residual.cc
   adjust/rigorous_frame_residual.cc
 )
@@ -31,6 +34,8 @@ add_library(uniat_io
   io/json_document.cc
   io/text_table.cc
   io/project.cc
+  io/report.cc
+  io/project_writer.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json

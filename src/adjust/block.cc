@@ -11,6 +11,23 @@ int Block::FindImage(const std::string& id) const {
   return -1;
 }
 
+int Block::FindPoint(const std::string& id) const {
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    if (points[i].id == id) return i;
+  }
+  return -1;
+}
+
+bool ParamFreedom::IsFree(const std::string& name, bool adjustable) const {
+  for (const std::string& f : fixed) {
+    if (f == name) return false;
+  }
+  for (const std::string& f : free) {
+    if (f == name) return true;
+  }
+  return adjustable;
+}
+
 int Block::FindCamera(const std::string& id) const {
   for (int i = 0; i < static_cast<int>(cameras.size()); ++i) {
     if (cameras[i].id == id) return i;

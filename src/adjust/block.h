@@ -15,29 +15,86 @@
 
 namespace uniat::adjust {
 
+// Which parameters an adjustment frees, beyond the models' defaults
+// (ParamInfo::adjustable): names of the parameters of the stage's model
+// ("c", "k1"; "rotation" for a quaternion run qw qx qy qz).
+struct ParamFreedom {
+  std::vector<std::string> free;
+  std::vector<std::string> fixed;
+  // Whether parameter `name` of a model whose default is `adjustable` is free.
+  bool IsFree(const std::string& name, bool adjustable) const;
+};
+
 struct Camera {
   std::string id;
   // Unit of the observed image coordinates x'_k: "px", "mm" or "um".
   std::string unit = "px";
-  // The image format in observed coordinates: [xmin, ymin, xmax, ymax].
+  // The image format in observed coordinates: [xmin, ymin, xmax, ymax];
+  // unknown (has_extent false) for BAL/COLMAP problems.
   Eigen::Vector4d extent = Eigen::Vector4d::Zero();
+  bool has_extent = true;
+  // Freedom of the camera-level parameters (F's interior, G's).
+  ParamFreedom freedom;
 };
 
 struct Image {
   std::string id;
   int camera = -1;  // index into Block::cameras
   models::ImageChain chain;
+  // Freedom of the image-level parameters (F's exterior).
+  ParamFreedom freedom;
+};
+
+enum class PointKind {
+  kTie,      // unknown, from image observations only
+  kControl,  // reference coordinates observed with σ
+  kCheck,    // reference coordinates NOT used; compared after the adjustment
 };
 
 struct ObjectPoint {
   std::string id;
   Eigen::Vector3d Xbar = Eigen::Vector3d::Zero();  // object coordinates X̄ (user's system)
+  PointKind kind = PointKind::kTie;
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();  // control/check coordinates
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();      // control σ per axis (object units)
+};
+
+// One image measurement x'_k of an object point, with its σ (observed units).
+struct Observation {
+  int image = -1;
+  int point = -1;
+  Eigen::Vector2d xp = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sigma = Eigen::Vector2d::Ones();
+  int line = 0;  // line in its table file, for messages
+};
+
+// A prior on a taking-model parameter of one image, e.g. a GNSS projection
+// centre (X0, Y0, Z0) with σ.
+struct ParamPrior {
+  int image = -1;
+  std::string param;
+  double value = 0.0;
+  double sigma = 0.0;
+};
+
+// A prior on the rotation of one image (an IMU attitude): the quaternion
+// R_object_from_image and σ of the rotation angles (rad) about the object
+// axes.
+struct AttitudePrior {
+  int image = -1;
+  Eigen::Vector4d q = Eigen::Vector4d(1, 0, 0, 0);
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
 };
 
 struct Block {
   std::vector<Camera> cameras;
   std::vector<Image> images;
   std::vector<ObjectPoint> points;
+  std::vector<Observation> observations;
+  std::vector<ParamPrior> param_priors;
+  std::vector<AttitudePrior> attitude_priors;
+  // Freedom of the object-system (U) parameters, one per U stage.
+  std::vector<ParamFreedom> object_system_freedom;
   // Range of the third object coordinate X̄3 (heights) the block covers.
   double height_min = 0.0;
   double height_max = 0.0;
@@ -45,6 +102,7 @@ struct Block {
   models::SegmentTableOptions table_options;
 
   int FindImage(const std::string& id) const;   // -1 if absent
+  int FindPoint(const std::string& id) const;   // -1 if absent (linear)
   int FindCamera(const std::string& id) const;  // -1 if absent
   // The table tolerance for an image (observed units).
   double ToleranceFor(const Image& image) const;

@@ -1,5 +1,7 @@
 #include "adjust/universal_residual.h"
 
+#include <algorithm>
+
 namespace uniat::adjust {
 namespace {
 
@@ -24,22 +26,29 @@ std::vector<BlockColumns> StageColumns(const models::ImageChain& chain) {
   return out;
 }
 
-void SetBlockSizes(const models::ImageChain& chain, std::vector<int32_t>* sizes) {
+void SetBlockSizes(const ResidualLayout& layout, std::vector<int32_t>* sizes) {
   sizes->clear();
   sizes->push_back(3);
-  for (int n : ChainParameterBlockSizes(chain)) sizes->push_back(n);
+  for (int n : layout.block_sizes) sizes->push_back(n);
 }
 
-// Writes −S·J_p into the stage blocks' Jacobians (row-major 2 × size each).
-void WriteStageJacobians(const models::ImageChain& chain, const Eigen::Matrix2d& S,
+// Writes −S·J_p into the parameter blocks' Jacobians (row-major 2 × size
+// each), adding the columns that share a slot.
+void WriteStageJacobians(const ResidualLayout& layout, const Eigen::Matrix2d& S,
                          const models::ChainParamJacobian<2>& J_p, double** jacobians) {
-  const std::vector<BlockColumns> columns = StageColumns(chain);
-  for (size_t b = 0; b < columns.size(); ++b) {
+  for (size_t b = 0; b < layout.block_sizes.size(); ++b) {
+    if (jacobians[b + 1] != nullptr) {
+      std::fill(jacobians[b + 1], jacobians[b + 1] + 2 * layout.block_sizes[b], 0.0);
+    }
+  }
+  const models::ChainParamJacobian<2> SJ = -S * J_p;  // no allocation
+  for (size_t c = 0; c < layout.column_block.size(); ++c) {
+    const int b = layout.column_block[c];
+    if (b < 0 || jacobians[b + 1] == nullptr) continue;
     double* out = jacobians[b + 1];
-    if (out == nullptr) continue;
-    Eigen::Map<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>> J(out, 2,
-                                                                             columns[b].size);
-    J = -S * J_p.middleCols(columns[b].offset, columns[b].size);
+    const int size = layout.block_sizes[b], i = layout.column_index[c];
+    out[i] += SJ(0, c);
+    out[size + i] += SJ(1, c);
   }
 }
 
@@ -69,6 +78,21 @@ std::vector<double*> ChainParameterBlocks(models::ImageChain* chain) {
   return blocks;
 }
 
+ResidualLayout ResidualLayout::Stages(const models::ImageChain& chain) {
+  ResidualLayout layout;
+  layout.column_block.assign(chain.num_params(), -1);
+  layout.column_index.assign(chain.num_params(), -1);
+  const std::vector<BlockColumns> columns = StageColumns(chain);
+  for (size_t b = 0; b < columns.size(); ++b) {
+    layout.block_sizes.push_back(columns[b].size);
+    for (int i = 0; i < columns[b].size; ++i) {
+      layout.column_block[columns[b].offset + i] = static_cast<int>(b);
+      layout.column_index[columns[b].offset + i] = i;
+    }
+  }
+  return layout;
+}
+
 std::vector<int> ChainParameterBlockSizes(const models::ImageChain& chain) {
   std::vector<int> sizes;
   for (const BlockColumns& c : StageColumns(chain)) sizes.push_back(c.size);
@@ -79,9 +103,16 @@ UniversalResidual::UniversalResidual(const models::ImageChain* chain,
                                      const models::SegmentTable* table,
                                      const Eigen::Vector2d& xp_obs,
                                      const Eigen::Matrix2d& sqrt_info)
-    : chain_(chain), table_(table), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+    : UniversalResidual(chain, table, ResidualLayout::Stages(*chain), xp_obs, sqrt_info) {}
+
+UniversalResidual::UniversalResidual(const models::ImageChain* chain,
+                                     const models::SegmentTable* table, ResidualLayout layout,
+                                     const Eigen::Vector2d& xp_obs,
+                                     const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), table_(table), layout_(std::move(layout)), xp_obs_(xp_obs),
+      sqrt_info_(sqrt_info) {
   set_num_residuals(2);
-  SetBlockSizes(*chain, mutable_parameter_block_sizes());
+  SetBlockSizes(layout_, mutable_parameter_block_sizes());
 }
 
 bool UniversalResidual::Evaluate(double const* const* parameters, double* residuals,
@@ -89,7 +120,10 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   const Eigen::Map<const Eigen::Vector3d> Xbar(parameters[0]);
   Eigen::Vector2d xp, xpk;
   Eigen::Matrix<double, 2, 3> J_form;
-  if (!table_->Find(Xbar).EvaluateWithJacobian(Xbar, &xp, &J_form)) return false;
+  const models::TaylorSegment& segment =
+      segment_ >= 0 && segment_ < table_->num_segments() ? table_->segment(segment_)
+                                                         : table_->Find(Xbar);
+  if (!segment.EvaluateWithJacobian(Xbar, &xp, &J_form)) return false;
   const int num_blocks = static_cast<int>(parameter_block_sizes().size());
   const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);
   Eigen::Matrix2d G_xp;
@@ -113,16 +147,22 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   J_all.setZero(2, chain_->num_params());
   J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
   if (num_G > 0) J_all.rightCols(num_G) = J_p;
-  WriteStageJacobians(*chain_, sqrt_info_, J_all, jacobians);
+  WriteStageJacobians(layout_, sqrt_info_, J_all, jacobians);
   return true;
 }
 
 RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
                                              const Eigen::Vector2d& xp_obs,
                                              const Eigen::Matrix2d& sqrt_info)
-    : chain_(chain), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+    : RigorousChainResidual(chain, ResidualLayout::Stages(*chain), xp_obs, sqrt_info) {}
+
+RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
+                                             ResidualLayout layout,
+                                             const Eigen::Vector2d& xp_obs,
+                                             const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), layout_(std::move(layout)), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
   set_num_residuals(2);
-  SetBlockSizes(*chain, mutable_parameter_block_sizes());
+  SetBlockSizes(layout_, mutable_parameter_block_sizes());
 }
 
 bool RigorousChainResidual::Evaluate(double const* const* parameters, double* residuals,
@@ -143,7 +183,7 @@ bool RigorousChainResidual::Evaluate(double const* const* parameters, double* re
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
     J_X = -sqrt_info_ * d.J_X;
   }
-  WriteStageJacobians(*chain_, sqrt_info_, d.J_p, jacobians);
+  WriteStageJacobians(layout_, sqrt_info_, d.J_p, jacobians);
   return true;
 }
 

@@ -32,19 +32,41 @@ namespace uniat::adjust {
 std::vector<double*> ChainParameterBlocks(models::ImageChain* chain);
 std::vector<int> ChainParameterBlockSizes(const models::ImageChain& chain);
 
+// Where each column of the chain's parameter Jacobian goes among the
+// residual's parameter blocks after X̄. Columns that share a slot (a
+// correction parameter tied to a taking parameter) add up.
+struct ResidualLayout {
+  std::vector<int> block_sizes;   // the blocks after X̄
+  std::vector<int> column_block;  // per chain column: position in block_sizes, or -1
+  std::vector<int> column_index;  // per chain column: index within that block
+  // One block per chain stage that has parameters (ChainParameterBlocks).
+  static ResidualLayout Stages(const models::ImageChain& chain);
+};
+
 class UniversalResidual final : public ceres::CostFunction {
  public:
   // `chain` and `table` must outlive the residual.
   UniversalResidual(const models::ImageChain* chain, const models::SegmentTable* table,
                     const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
+  UniversalResidual(const models::ImageChain* chain, const models::SegmentTable* table,
+                    ResidualLayout layout, const Eigen::Vector2d& xp_obs,
+                    const Eigen::Matrix2d& sqrt_info);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
+
+  // The sticky segment (../shared/DESIGN.md "Segment faces"): the solver
+  // sets it at each accepted iterate, so that trial points near a face keep
+  // their form; -1 looks the segment up at every evaluation.
+  void set_segment(int segment) { segment_ = segment; }
+  int segment() const { return segment_; }
 
  private:
   const models::ImageChain* chain_;
   const models::SegmentTable* table_;
+  ResidualLayout layout_;
   Eigen::Vector2d xp_obs_;     // x'_k as measured (observed units)
   Eigen::Matrix2d sqrt_info_;  // Σ^(-1/2)
+  int segment_ = -1;
 };
 
 // The rigorous reference: the same residual and blocks with the chain
@@ -53,11 +75,14 @@ class RigorousChainResidual final : public ceres::CostFunction {
  public:
   RigorousChainResidual(const models::ImageChain* chain, const Eigen::Vector2d& xp_obs,
                         const Eigen::Matrix2d& sqrt_info);
+  RigorousChainResidual(const models::ImageChain* chain, ResidualLayout layout,
+                        const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
  private:
   const models::ImageChain* chain_;
+  ResidualLayout layout_;
   Eigen::Vector2d xp_obs_;
   Eigen::Matrix2d sqrt_info_;
 };

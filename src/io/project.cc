@@ -102,6 +102,41 @@ std::vector<double> ResolveParams(const JsonDocument& doc, const std::string& pt
   return values;
 }
 
+std::vector<std::string> StringList(const JsonDocument& doc, const json& obj,
+                                    const std::string& ptr, const std::string& key) {
+  std::vector<std::string> out;
+  if (!obj.contains(key)) return out;
+  const json& list = obj[key];
+  if (!list.is_array()) doc.Fail(ptr + "/" + key, "\"" + key + "\" must be a list of names");
+  for (size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_string()) {
+      doc.Fail(ptr + "/" + key + "/" + std::to_string(i), "\"" + key + "\" must list names");
+    }
+    out.push_back(list[i].get<std::string>());
+  }
+  return out;
+}
+
+// "free" and "fixed" name parameters of `models` (or "rotation").
+adjust::ParamFreedom ReadFreedom(const JsonDocument& doc, const json& obj, const std::string& ptr,
+                                 const std::vector<const models::Model*>& models) {
+  adjust::ParamFreedom f;
+  f.free = StringList(doc, obj, ptr, "free");
+  f.fixed = StringList(doc, obj, ptr, "fixed");
+  for (const char* key : {"free", "fixed"}) {
+    const auto& names = std::string(key) == "free" ? f.free : f.fixed;
+    for (size_t i = 0; i < names.size(); ++i) {
+      bool known = names[i] == "rotation";
+      for (const models::Model* m : models) known = known || m->ParamIndex(names[i]) >= 0;
+      if (!known) {
+        doc.Fail(ptr + "/" + key + "/" + std::to_string(i),
+                 "\"" + std::string(key) + "\": no parameter named '" + names[i] + "'");
+      }
+    }
+  }
+  return f;
+}
+
 struct CameraSpec {
   adjust::Camera camera;
   std::shared_ptr<const models::TakingModel> F;
@@ -110,6 +145,8 @@ struct CameraSpec {
   std::vector<std::shared_ptr<const models::ImageCorrection>> G;
   std::vector<GivenParams> G_given;
   std::vector<std::string> G_ptr;
+  Eigen::Vector2d sigma = Eigen::Vector2d::Ones();
+  const json* object = nullptr;
 };
 
 CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string& ptr,
@@ -155,12 +192,23 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
       spec.G_ptr.push_back(gptr);
     }
   }
+  if (c.contains("sigma")) {
+    const json& sg = c["sigma"];
+    if (!sg.is_array() || sg.size() != 2) doc.Fail(ptr + "/sigma", "\"sigma\" must be [σx, σy]");
+    for (int i = 0; i < 2; ++i) {
+      spec.sigma[i] = Number(doc, sg[i], ptr + "/sigma/" + std::to_string(i), "sigma");
+      if (!(spec.sigma[i] > 0.0)) doc.Fail(ptr + "/sigma", "\"sigma\" must be positive");
+    }
+  }
+  std::vector<const models::Model*> all = {spec.F.get()};
+  for (const auto& g : spec.G) all.push_back(g.get());
+  spec.camera.freedom = ReadFreedom(doc, c, ptr, all);
   return spec;
 }
 
 std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
     const JsonDocument& doc, const json& root, const models::ModelRegistry& registry,
-    AngleUnit unit) {
+    AngleUnit unit, std::vector<adjust::ParamFreedom>* freedom) {
   std::vector<models::Stage<models::ObjectTransform>> U;
   if (!root.contains("object_system")) return U;
   json list = root["object_system"];
@@ -175,6 +223,7 @@ std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
     auto model = registry.MakeTransform(name);
     if (!model) doc.Fail(ptr + "/model", "unknown object transform '" + name + "'");
     const GivenParams given = ReadParams(doc, list[i], ptr, *model, unit, false);
+    freedom->push_back(ReadFreedom(doc, list[i], ptr, {model.get()}));
     models::Stage<models::ObjectTransform> stage;
     stage.params = ResolveParams(doc, ptr, *model, given);
     stage.model = std::move(model);
@@ -190,6 +239,7 @@ struct ImageSpec {
   std::string ptr;   // JSON pointer, for inline images
   std::string file;  // table file, for tabulated images
   int line = 0;
+  adjust::ParamFreedom freedom;
 };
 
 std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
@@ -236,6 +286,7 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
       doc.Fail(ptr + "/camera", "image '" + s.id + "': unknown camera '" + s.camera + "'");
     }
     s.given = ReadParams(doc, im, ptr, *cam->second.F, unit, HasQuaternion(*cam->second.F));
+    s.freedom = ReadFreedom(doc, im, ptr, {cam->second.F.get()});
     out.push_back(s);
   }
   return out;
@@ -290,7 +341,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   const AngleUnit unit = project.angle_unit;
   adjust::Block& block = project.block;
 
-  const auto U = ReadObjectSystem(doc, root, registry, unit);
+  const auto U = ReadObjectSystem(doc, root, registry, unit, &block.object_system_freedom);
 
   if (!root.contains("cameras") || !root["cameras"].is_array() || root["cameras"].empty()) {
     doc.Fail(root.contains("cameras") ? "/cameras" : "", "\"cameras\" must be a non-empty list");
@@ -336,6 +387,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       G.push_back(std::move(stage));
     }
     adjust::Image image;
+    image.freedom = s.freedom;
     image.id = s.id;
     image.camera = block.FindCamera(s.camera);
     image.chain = models::ImageChain(U, F, G);
@@ -395,6 +447,222 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
                           "' (tolerance, max_segments, verify_scale)");
       }
     }
+  }
+
+  // --- adjustment inputs -------------------------------------------------
+  std::map<std::string, int> point_index;
+  for (int i = 0; i < static_cast<int>(block.points.size()); ++i) point_index[block.points[i].id] = i;
+  std::map<std::string, int> image_index;
+  for (int j = 0; j < static_cast<int>(block.images.size()); ++j) image_index[block.images[j].id] = j;
+  auto table_path = [&](const std::string& key) -> std::string {
+    if (!root.contains(key)) return "";
+    if (!root[key].is_string()) doc.Fail("/" + key, "\"" + key + "\" must name a table file");
+    project.input_files.push_back(Resolve(path, root[key].get<std::string>()));
+    return project.input_files.back();
+  };
+  project.input_files.push_back(path);
+  for (const char* key : {"images", "points"}) {
+    if (root.contains(key) && root[key].is_string()) {
+      project.input_files.push_back(Resolve(path, root[key].get<std::string>()));
+    }
+  }
+  auto positive = [](const std::string& file, const TableRow& row, int field, const std::string& name) {
+    const double v = ParseNumber(file, row, field, name);
+    if (!(v > 0.0)) throw ReadError(file, row.line, "'" + name + "' must be > 0, got " + row.fields[field]);
+    return v;
+  };
+  auto find_image = [&](const std::string& file, const TableRow& row) {
+    auto it = image_index.find(row.fields[0]);
+    if (it == image_index.end()) throw ReadError(file, row.line, "unknown image '" + row.fields[0] + "'");
+    return it->second;
+  };
+
+  if (const std::string file = table_path("control"); !file.empty()) {
+    std::set<std::string> seen;
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() < 7 || row.fields.size() > 8) {
+        throw ReadError(file, row.line, "expected 'point X Y Z sigmaX sigmaY sigmaZ [check]'");
+      }
+      const std::string& id = row.fields[0];
+      if (!seen.insert(id).second) throw ReadError(file, row.line, "duplicate control point '" + id + "'");
+      const Eigen::Vector3d X(ParseNumber(file, row, 1, "X"), ParseNumber(file, row, 2, "Y"),
+                              ParseNumber(file, row, 3, "Z"));
+      const Eigen::Vector3d sigma(positive(file, row, 4, "sigmaX"), positive(file, row, 5, "sigmaY"),
+                                  positive(file, row, 6, "sigmaZ"));
+      bool check = false;
+      if (row.fields.size() == 8) {
+        if (row.fields[7] != "check") {
+          throw ReadError(file, row.line, "the 8th column may only be 'check', not '" + row.fields[7] + "'");
+        }
+        check = true;
+      }
+      auto it = point_index.find(id);
+      if (it == point_index.end()) {
+        adjust::ObjectPoint p;
+        p.id = id;
+        p.Xbar = X;
+        it = point_index.emplace(id, static_cast<int>(block.points.size())).first;
+        block.points.push_back(p);
+      }
+      adjust::ObjectPoint& p = block.points[it->second];
+      p.kind = check ? adjust::PointKind::kCheck : adjust::PointKind::kControl;
+      p.reference = X;
+      p.sigma = sigma;
+    }
+  }
+
+  if (const std::string file = table_path("observations"); !file.empty()) {
+    std::set<std::pair<int, int>> seen;
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() != 4 && row.fields.size() != 6) {
+        throw ReadError(file, row.line, "expected 'image point x y [sigma_x sigma_y]'");
+      }
+      adjust::Observation o;
+      o.line = row.line;
+      o.image = find_image(file, row);
+      auto pt = point_index.find(row.fields[1]);
+      if (pt == point_index.end()) {
+        throw ReadError(file, row.line, "unknown point '" + row.fields[1] +
+                                            "' (give its start values in the points table)");
+      }
+      o.point = pt->second;
+      if (!seen.insert({o.image, o.point}).second) {
+        throw ReadError(file, row.line, "point '" + row.fields[1] + "' observed twice in image '" +
+                                            row.fields[0] + "'");
+      }
+      o.xp = Eigen::Vector2d(ParseNumber(file, row, 2, "x"), ParseNumber(file, row, 3, "y"));
+      const adjust::Image& image = block.images[o.image];
+      o.sigma = cameras.at(block.cameras[image.camera].id).sigma;
+      if (row.fields.size() == 6) {
+        o.sigma = Eigen::Vector2d(positive(file, row, 4, "sigma_x"), positive(file, row, 5, "sigma_y"));
+      }
+      block.observations.push_back(o);
+    }
+  }
+
+  if (const std::string file = table_path("gnss"); !file.empty()) {
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() != 7) throw ReadError(file, row.line, "expected 'image X0 Y0 Z0 sigmaX sigmaY sigmaZ'");
+      const int j = find_image(file, row);
+      const char* names[3] = {"X0", "Y0", "Z0"};
+      for (int a = 0; a < 3; ++a) {
+        if (block.images[j].chain.F().model->ParamIndex(names[a]) < 0) {
+          throw ReadError(file, row.line, "image '" + row.fields[0] + "': its taking model has no " + names[a]);
+        }
+        block.param_priors.push_back({j, names[a], ParseNumber(file, row, 1 + a, names[a]),
+                                      positive(file, row, 4 + a, std::string("sigma") + "XYZ"[a])});
+      }
+    }
+  }
+
+  if (const std::string file = table_path("attitude"); !file.empty()) {
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() != 7) {
+        throw ReadError(file, row.line, "expected 'image omega phi kappa sigma_omega sigma_phi sigma_kappa'");
+      }
+      adjust::AttitudePrior prior;
+      prior.image = find_image(file, row);
+      const double k = RadiansPer(unit);
+      double q[4];
+      models::QuaternionFromOmegaPhiKappa(k * ParseNumber(file, row, 1, "omega"),
+                                          k * ParseNumber(file, row, 2, "phi"),
+                                          k * ParseNumber(file, row, 3, "kappa"), q);
+      prior.q = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
+      prior.sigma = k * Eigen::Vector3d(positive(file, row, 4, "sigma_omega"),
+                                        positive(file, row, 5, "sigma_phi"),
+                                        positive(file, row, 6, "sigma_kappa"));
+      block.attitude_priors.push_back(prior);
+    }
+  }
+
+  if (root.contains("adjustment")) {
+    const json& a = root["adjustment"];
+    if (!a.is_object()) doc.Fail("/adjustment", "\"adjustment\" must be an object");
+    adjust::AdjustOptions& o = project.adjust_options;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const std::string ptr = "/adjustment/" + it.key();
+      const std::string& key = it.key();
+      auto text = [&]() {
+        if (!it.value().is_string()) doc.Fail(ptr, "\"" + key + "\" must be a string");
+        return it.value().get<std::string>();
+      };
+      if (key == "residual") {
+        if (!adjust::ParseResidualKind(text(), &o.residual)) doc.Fail(ptr, "residual must be universal or rigorous");
+      } else if (key == "linear_solver") {
+        o.linear_solver = text();
+      } else if (key == "preconditioner") {
+        o.preconditioner = text();
+      } else if (key == "robustify") {
+        if (!adjust::ParseLossKind(text(), &o.loss)) doc.Fail(ptr, "robustify must be none, huber or cauchy");
+      } else if (key == "robust_scale") {
+        o.loss_scale = Number(doc, it.value(), ptr, key);
+      } else if (key == "flag_threshold") {
+        o.flag_threshold = Number(doc, it.value(), ptr, key);
+      } else if (key == "num_iterations" || key == "num_threads") {
+        if (!it.value().is_number_integer()) doc.Fail(ptr, "\"" + key + "\" must be an integer");
+        (key == "num_iterations" ? o.num_iterations : o.num_threads) = it.value().get<int>();
+      } else if (key == "covariance") {
+        if (!it.value().is_boolean()) doc.Fail(ptr, "\"covariance\" must be true or false");
+        o.compute_covariance = it.value().get<bool>();
+      } else if (key == "fixed_images") {
+        for (const std::string& id : StringList(doc, a, "/adjustment", "fixed_images")) {
+          auto im = image_index.find(id);
+          if (im == image_index.end()) doc.Fail(ptr, "fixed_images: unknown image '" + id + "'");
+          auto& fixed = block.images[im->second].freedom.fixed;
+          for (const char* n : {"X0", "Y0", "Z0", "rotation"}) fixed.push_back(n);
+        }
+      } else {
+        doc.Fail(ptr, "unknown adjustment setting '" + key + "'");
+      }
+    }
+    std::string error;
+    if (!o.Check(&error)) doc.Fail("/adjustment", error);
+  }
+
+  if (!block.observations.empty()) {
+    // Every image needs observations; points seen in fewer than two images
+    // (and not control) are dropped with a warning.
+    std::vector<int> views(block.points.size(), 0), per_image(block.images.size(), 0);
+    for (const auto& o : block.observations) {
+      ++views[o.point];
+      ++per_image[o.image];
+    }
+    for (size_t j = 0; j < block.images.size(); ++j) {
+      if (per_image[j] == 0) {
+        doc.Fail("/images", "image '" + block.images[j].id + "' has no observations");
+      }
+    }
+    std::vector<int> new_index(block.points.size(), -1);
+    std::vector<adjust::ObjectPoint> kept;
+    int dropped = 0;
+    std::string example;
+    for (size_t i = 0; i < block.points.size(); ++i) {
+      const adjust::ObjectPoint& p = block.points[i];
+      const bool keep = views[i] >= 2 || (views[i] == 1 && p.kind == adjust::PointKind::kControl) ||
+                        (views[i] == 0 && p.kind != adjust::PointKind::kTie);
+      if (!keep && views[i] > 0) {
+        ++dropped;
+        if (example.empty()) example = p.id;
+        continue;
+      }
+      if (!keep) continue;  // a tie point nobody observes
+      new_index[i] = static_cast<int>(kept.size());
+      kept.push_back(p);
+    }
+    if (dropped > 0) {
+      project.warnings.push_back(path + ": " + std::to_string(dropped) +
+                                 " point(s) seen in fewer than two images were dropped (e.g. " +
+                                 example + ")");
+    }
+    std::vector<adjust::Observation> obs;
+    for (auto o : block.observations) {
+      if (new_index[o.point] < 0) continue;
+      o.point = new_index[o.point];
+      obs.push_back(o);
+    }
+    block.points = std::move(kept);
+    block.observations = std::move(obs);
+    if (block.observations.empty()) doc.Fail("", "the block is empty: no usable observations");
   }
   return project;
 }

@@ -9,12 +9,20 @@
 // omega phi kappa instead. A correction parameter with the name of a taking
 // model parameter (Brown's xp_H, yp_H) takes the camera's value unless it is
 // given itself.
+//
+// For an adjustment: "observations" (table `image point x y [σx σy]`, σ
+// defaulting to the camera's "sigma"), "control" (table `point X Y Z σX σY
+// σZ [check]`), "gnss" (table `image X0 Y0 Z0 σX σY σZ`), "attitude" (table
+// `image omega phi kappa σω σφ σκ`, angle unit of the file), "free"/"fixed"
+// lists on cameras, images and object-system transforms, and "adjustment"
+// settings.
 
 #ifndef UNIAT_IO_PROJECT_H_
 #define UNIAT_IO_PROJECT_H_
 
 #include <string>
 
+#include "adjust/adjustment.h"
 #include "adjust/block.h"
 #include "models/registry.h"
 
@@ -29,6 +37,12 @@ struct Project {
   std::string path;  // the project file
   AngleUnit angle_unit = AngleUnit::kDeg;
   adjust::Block block;
+  // The "adjustment" settings of the file (command-line flags override them).
+  adjust::AdjustOptions adjust_options;
+  // The files the project was read from (outputs never overwrite them).
+  std::vector<std::string> input_files;
+  // Things the reader dropped or doubts, one line each ("file:line: ...").
+  std::vector<std::string> warnings;
 };
 
 // Reads and validates a project; throws ReadError ("file:line: ...").

@@ -4,12 +4,12 @@ namespace uniat::models {
 
 AffineCorrection::AffineCorrection()
     : info_({
-          {"a0", "iu", 0.0, true, "x'_k offset (observed units)"},
-          {"a1", "1", 1.0, true, "∂x'_k/∂x' (observed per camera unit)"},
-          {"a2", "1", 0.0, true, "∂x'_k/∂y'"},
-          {"b0", "iu", 0.0, true, "y'_k offset (observed units)"},
-          {"b1", "1", 0.0, true, "∂y'_k/∂x'"},
-          {"b2", "1", 1.0, true, "∂y'_k/∂y'"},
+          {"a0", "iu", 0.0, false, "x'_k offset (observed units)"},
+          {"a1", "1", 1.0, false, "∂x'_k/∂x' (observed per camera unit)"},
+          {"a2", "1", 0.0, false, "∂x'_k/∂y'"},
+          {"b0", "iu", 0.0, false, "y'_k offset (observed units)"},
+          {"b1", "1", 0.0, false, "∂y'_k/∂x'"},
+          {"b2", "1", 1.0, false, "∂y'_k/∂y'"},
       }) {}
 
 bool AffineCorrection::Apply(const double* p, const Eigen::Vector2d& xp,

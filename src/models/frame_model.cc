@@ -13,9 +13,9 @@ std::vector<ParamInfo> FrameKernel::Params() {
       {"qx", "1", 0.0, true, "quaternion of R_object_from_image, x"},
       {"qy", "1", 0.0, true, "quaternion of R_object_from_image, y"},
       {"qz", "1", 0.0, true, "quaternion of R_object_from_image, z"},
-      {"c", "iu", 1.0, false, "principal distance (camera units)"},
-      {"xp_H", "iu", 0.0, false, "principal point x'_H (camera units)"},
-      {"yp_H", "iu", 0.0, false, "principal point y'_H (camera units)"},
+      {"c", "iu", 1.0, false, "principal distance (camera units)", ParamScope::kCamera},
+      {"xp_H", "iu", 0.0, false, "principal point x'_H (camera units)", ParamScope::kCamera},
+      {"yp_H", "iu", 0.0, false, "principal point y'_H (camera units)", ParamScope::kCamera},
   };
 }
 

@@ -6,13 +6,13 @@ namespace uniat::models {
 
 std::vector<ParamInfo> HelmertKernel::Params() {
   return {
-      {"xT", "m", 0.0, true, "translation x"},
-      {"yT", "m", 0.0, true, "translation y"},
-      {"zT", "m", 0.0, true, "translation z"},
-      {"m", "1", 1.0, true, "scale"},
-      {"Omega", "rad", 0.0, true, "rotation Ω"},
-      {"Phi", "rad", 0.0, true, "rotation Φ"},
-      {"Kappa", "rad", 0.0, true, "rotation Κ"},
+      {"xT", "m", 0.0, false, "translation x"},
+      {"yT", "m", 0.0, false, "translation y"},
+      {"zT", "m", 0.0, false, "translation z"},
+      {"m", "1", 1.0, false, "scale"},
+      {"Omega", "rad", 0.0, false, "rotation Ω"},
+      {"Phi", "rad", 0.0, false, "rotation Φ"},
+      {"Kappa", "rad", 0.0, false, "rotation Κ"},
   };
 }
 

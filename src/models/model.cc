@@ -16,4 +16,16 @@ std::vector<double> Model::DefaultParams() const {
   return p;
 }
 
+std::vector<int> Model::quaternion_offsets() const {
+  std::vector<int> offsets;
+  const std::vector<ParamInfo>& info = params_info();
+  for (int i = 0; i + 3 < static_cast<int>(info.size()); ++i) {
+    if (info[i].name == "qw" && info[i + 1].name == "qx" && info[i + 2].name == "qy" &&
+        info[i + 3].name == "qz") {
+      offsets.push_back(i);
+    }
+  }
+  return offsets;
+}
+
 }  // namespace uniat::models

@@ -44,14 +44,23 @@ template <int kRows>
 using ChainParamJacobian =
     Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::RowMajor, kRows, kMaxChainParams>;
 
+// Who shares a parameter in a block adjustment.
+enum class ParamScope {
+  kDefault,  // by the stage: U -> kBlock, F -> kImage, G -> kCamera
+  kImage,    // one value per image (exterior orientation)
+  kCamera,   // one value per camera, shared by its images (interior orientation)
+  kBlock,    // one value for the whole block (object system)
+};
+
 // What a model's parameter means. `unit` is the unit of the value inside the
 // code (angles in rad; image quantities in the camera's unit, written "iu").
 struct ParamInfo {
   std::string name;
   std::string unit;
   double default_value = 0.0;
-  bool adjustable = true;  // free in an adjustment unless the project fixes it
+  bool adjustable = true;  // free in an adjustment unless the project says otherwise
   std::string description;
+  ParamScope scope = ParamScope::kDefault;
 };
 
 // How much of the derivatives an evaluation computes.
@@ -76,6 +85,10 @@ class Model {
   int ParamIndex(const std::string& name) const;
   // The defaults, in order.
   std::vector<double> DefaultParams() const;
+  // Offsets of parameter runs [i, i+4) that are unit quaternions (qw qx qy qz,
+  // Ceres order): the solver keeps them on ceres::QuaternionManifold.
+  // By default: every run named qw qx qy qz.
+  virtual std::vector<int> quaternion_offsets() const;
 };
 
 // ---------------------------------------------------------------------------

@@ -194,6 +194,12 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
   return true;
 }
 
+bool SegmentTable::ReplaceSegment(int i, const TaylorSegment& segment) {
+  if (i < 0 || i >= num_segments() || segment.Xbar0 != segments_[i].Xbar0) return false;
+  segments_[i] = segment;
+  return true;
+}
+
 size_t SegmentTable::memory_bytes() const {
   return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node);
 }

@@ -98,6 +98,11 @@ class SegmentTable {
     return Find(Xbar).Evaluate(Xbar, xp);
   }
 
+  // Replaces segment i's coefficients (same box): for a chain whose form is
+  // exact everywhere, the update after a parameter change. False if i is out
+  // of range or the segment's centre moved.
+  bool ReplaceSegment(int i, const TaylorSegment& segment);
+
   int num_segments() const { return static_cast<int>(segments_.size()); }
   const TaylorSegment& segment(int i) const { return segments_[i]; }
   const Box& segment_box(int i) const { return segment_boxes_[i]; }

@@ -1,0 +1,778 @@
+#include "adjust/adjustment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include "adjust/universal_residual.h"
+#include "models/rotation.h"
+
+namespace uniat::adjust {
+
+bool ParseResidualKind(const std::string& text, ResidualKind* kind) {
+  if (text == "universal") {
+    *kind = ResidualKind::kUniversal;
+  } else if (text == "rigorous") {
+    *kind = ResidualKind::kRigorous;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool ParseLossKind(const std::string& text, LossKind* kind) {
+  if (text == "none" || text.empty()) {
+    *kind = LossKind::kNone;
+  } else if (text == "huber") {
+    *kind = LossKind::kHuber;
+  } else if (text == "cauchy") {
+    *kind = LossKind::kCauchy;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string ToString(ResidualKind kind) {
+  return kind == ResidualKind::kUniversal ? "universal" : "rigorous";
+}
+
+std::string ToString(LossKind kind) {
+  return kind == LossKind::kNone ? "none" : kind == LossKind::kHuber ? "huber" : "cauchy";
+}
+
+namespace {
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+bool AdjustOptions::Check(std::string* error) const {
+  ceres::LinearSolverType ls;
+  if (!ceres::StringToLinearSolverType(Upper(linear_solver), &ls)) {
+    *error = "unknown --linear_solver '" + linear_solver +
+             "' (sparse_schur, dense_schur, iterative_schur, sparse_normal_cholesky, dense_qr)";
+    return false;
+  }
+  ceres::PreconditionerType pt;
+  if (!ceres::StringToPreconditionerType(Upper(preconditioner), &pt)) {
+    *error = "unknown --preconditioner '" + preconditioner +
+             "' (schur_jacobi, jacobi, identity, cluster_jacobi, cluster_tridiagonal)";
+    return false;
+  }
+  ceres::SparseLinearAlgebraLibraryType sl;
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(Upper(sparse_linear_algebra_library), &sl)) {
+    *error = "unknown sparse linear algebra library '" + sparse_linear_algebra_library + "'";
+    return false;
+  }
+  if (num_iterations < 0) {
+    *error = "--num_iterations must be >= 0";
+    return false;
+  }
+  if (num_threads < 0) {
+    *error = "--num_threads must be >= 0 (0: all cores)";
+    return false;
+  }
+  if (!(loss_scale > 0.0) || !(flag_threshold > 0.0)) {
+    *error = "the robust loss scale and the flag threshold must be > 0";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// r = (X̄ − X̄_ref)/σ, one per axis.
+class ControlResidual final : public ceres::SizedCostFunction<3, 3> {
+ public:
+  ControlResidual(const Eigen::Vector3d& reference, const Eigen::Vector3d& sigma)
+      : reference_(reference), inv_sigma_(sigma.cwiseInverse()) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    for (int i = 0; i < 3; ++i) residuals[i] = (parameters[0][i] - reference_[i]) * inv_sigma_[i];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill(jacobians[0], jacobians[0] + 9, 0.0);
+      for (int i = 0; i < 3; ++i) jacobians[0][4 * i] = inv_sigma_[i];
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d reference_, inv_sigma_;
+};
+
+// r = (p[index] − value)/σ on one parameter of a block.
+class ParamPriorResidual final : public ceres::CostFunction {
+ public:
+  ParamPriorResidual(int block_size, int index, double value, double sigma)
+      : size_(block_size), index_(index), value_(value), inv_sigma_(1.0 / sigma) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(block_size);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    residuals[0] = (parameters[0][index_] - value_) * inv_sigma_;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill(jacobians[0], jacobians[0] + size_, 0.0);
+      jacobians[0][index_] = inv_sigma_;
+    }
+    return true;
+  }
+
+ private:
+  int size_, index_;
+  double value_, inv_sigma_;
+};
+
+// r = angle-axis(R_prior⁻¹ R(q)) / σ, the rotation error about the axes of
+// the prior (small for a meaningful prior).
+struct AttitudePriorFunctor {
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    const T n = ceres::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    const T qn[4] = {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
+    const T prior_inv[4] = {T(prior[0]), T(-prior[1]), T(-prior[2]), T(-prior[3])};
+    T d[4];
+    ceres::QuaternionProduct(prior_inv, qn, d);
+    T aa[3];
+    ceres::QuaternionToAngleAxis(d, aa);
+    for (int i = 0; i < 3; ++i) r[i] = aa[i] / T(sigma[i]);
+    return true;
+  }
+  Eigen::Vector4d prior;
+  Eigen::Vector3d sigma;
+};
+
+// The segment tables of all images, rebuilt when the solver moves.
+class TableManager final : public ceres::EvaluationCallback {
+ public:
+  TableManager(Block* block, ParameterSpace* space, bool universal)
+      : block_(block), space_(space), universal_(universal),
+        tables_(block->images.size()), boxes_(block->images.size()),
+        exact_(block->images.size(), false), residuals_(block->images.size()),
+        observed_(block->images.size()) {
+    for (const Observation& o : block->observations) observed_[o.image].push_back(o.point);
+  }
+
+  // Builds every table at the start values.
+  bool Initialise(std::string* error) {
+    space_->CopyToChains(block_);
+    if (!universal_) return true;
+    for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
+      if (!Rebuild(j, error)) return false;
+    }
+    return true;
+  }
+
+  void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool new_evaluation_point) override {
+    if (!new_evaluation_point) return;
+    const std::vector<bool> changed = space_->CopyToChains(block_);
+    if (!universal_) return;
+    for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
+      if (changed[j] && exact_[j]) {
+        // The form is exact for any parameters (affine U, frame-like F):
+        // only the one segment's coefficients move; nothing to verify.
+        models::TaylorSegment segment;
+        if (models::TaylorSegment::Build(block_->images[j].chain, tables_[j].segment(0).Xbar0,
+                                         &segment) &&
+            tables_[j].ReplaceSegment(0, segment)) {
+          ++refreshes_;
+          continue;
+        }
+      }
+      if (changed[j] || (!exact_[j] && PointsLeftBox(j))) {
+        std::string error;
+        // A table that cannot be rebuilt keeps the last one: its residuals
+        // then fail where the form refuses and Ceres rejects the step.
+        Rebuild(j, &error);
+      }
+    }
+  }
+
+  void AddResidual(int image, int point, UniversalResidual* r) {
+    residuals_[image].push_back({point, r});
+  }
+
+  // Sticky segments at the current (accepted) point.
+  void StickSegments() {
+    for (int j = 0; j < static_cast<int>(residuals_.size()); ++j) {
+      for (const auto& [point, r] : residuals_[j]) {
+        r->set_segment(tables_[j].FindIndex(block_->points[point].Xbar));
+      }
+    }
+  }
+
+  const models::SegmentTable& table(int j) const { return tables_[j]; }
+  const models::SegmentTable* table_ptr(int j) const { return &tables_[j]; }
+  int builds() const { return builds_; }
+  int refreshes() const { return refreshes_; }
+
+ private:
+  bool PointsLeftBox(int j) const {
+    for (int p : observed_[j]) {
+      if (!boxes_[j].Contains(block_->points[p].Xbar)) return true;
+    }
+    return false;
+  }
+
+  bool Rebuild(int j, std::string* error) {
+    const Image& image = block_->images[j];
+    const Camera& camera = block_->cameras[image.camera];
+    models::Box box = models::Box::Empty();
+    for (int p : observed_[j]) box.Extend(block_->points[p].Xbar);
+    if (camera.has_extent) {
+      models::Box footprint;
+      std::string ignored;
+      if (ImageFootprint(*block_, j, &footprint, &ignored)) {
+        box.Extend(footprint.lo);
+        box.Extend(footprint.hi);
+      }
+    }
+    if (box.IsEmpty()) {
+      *error = "image " + image.id + ": no observed point and no format to build a table over";
+      return false;
+    }
+    const Eigen::Vector3d margin =
+        (0.05 * box.size()).cwiseMax(Eigen::Vector3d::Constant(1e-3 * (1.0 + box.size().norm())));
+    box.lo -= margin;
+    box.hi += margin;
+    models::SegmentTableOptions options = block_->table_options;
+    options.tolerance = block_->ToleranceFor(image);
+    models::SegmentTable table;
+    if (!models::SegmentTable::Build(image.chain, box, options, &table, error)) {
+      *error = "image " + image.id + ": " + *error;
+      return false;
+    }
+    ++builds_;
+    const bool exact = table.num_segments() == 1 && !table.segment(0).has_R &&
+                       !table.segment(0).has_xi_quad && image.chain.IsAffineU();
+    const bool same_layout = table.num_segments() == tables_[j].num_segments();
+    tables_[j] = std::move(table);
+    boxes_[j] = box;
+    exact_[j] = exact;
+    if (!same_layout) {
+      for (const auto& entry : residuals_[j]) entry.second->set_segment(-1);
+    }
+    return true;
+  }
+
+  Block* block_;
+  ParameterSpace* space_;
+  bool universal_;
+  std::vector<models::SegmentTable> tables_;
+  std::vector<models::Box> boxes_;
+  std::vector<bool> exact_;
+  std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)
+  std::vector<std::vector<int>> observed_;  // observed points per image
+  int builds_ = 0;
+  int refreshes_ = 0;
+};
+
+class StickyCallback final : public ceres::IterationCallback {
+ public:
+  explicit StickyCallback(TableManager* tables) : tables_(tables) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.step_is_successful) tables_->StickSegments();
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  TableManager* tables_;
+};
+
+ResidualLayout LayoutFor(const ParameterSpace& space, int j,
+                         const std::vector<ParameterBlock>& blocks) {
+  ResidualLayout layout;
+  const std::vector<int>& used = space.image_blocks(j);
+  for (int b : used) layout.block_sizes.push_back(static_cast<int>(blocks[b].values.size()));
+  const ColumnMap& map = space.columns(j);
+  layout.column_block.resize(map.block.size());
+  layout.column_index = map.index;
+  for (size_t c = 0; c < map.block.size(); ++c) {
+    layout.column_block[c] =
+        static_cast<int>(std::find(used.begin(), used.end(), map.block[c]) - used.begin());
+  }
+  return layout;
+}
+
+// The rotation block (quaternion) of image j's taking model, or -1.
+int RotationBlock(const Block& block, const ParameterSpace& space, int j) {
+  int b = -1, index = -1;
+  if (!space.FindFParam(block, j, "qw", &b, &index)) return -1;
+  return space.blocks()[b].quaternion ? b : -1;
+}
+
+std::string ChooseDatum(const Block& block, ParameterSpace* space) {
+  if (block.images.size() < 2) return "";
+  const Eigen::Vector3d c0 = block.images[0].chain.eye();
+  int far = 1;
+  double best = -1.0;
+  for (int j = 1; j < static_cast<int>(block.images.size()); ++j) {
+    const double d = (block.images[j].chain.eye() - c0).norm();
+    if (d > best) {
+      best = d;
+      far = j;
+    }
+  }
+  // First image: every image-scope block fixed.
+  for (int b : space->image_blocks(0)) {
+    ParameterBlock& pb = space->blocks()[b];
+    if (pb.scope == models::ParamScope::kImage) std::fill(pb.free.begin(), pb.free.end(), false);
+  }
+  const Eigen::Vector3d baseline = block.images[far].chain.eye() - c0;
+  int axis = 0;
+  baseline.cwiseAbs().maxCoeff(&axis);
+  const char* names[3] = {"X0", "Y0", "Z0"};
+  int b = -1, index = -1;
+  std::string datum = "free network, minimal constraints: image " + block.images[0].id +
+                      " exterior orientation fixed";
+  if (space->FindFParam(block, far, names[axis], &b, &index)) {
+    space->blocks()[b].free[index] = false;
+    datum += ", " + std::string(names[axis]) + " of image " + block.images[far].id +
+             " fixed (scale)";
+  }
+  return datum;
+}
+
+void SetManifold(ceres::Problem* problem, ParameterBlock& pb) {
+  double* data = pb.values.data();
+  if (!pb.AnyFree()) {
+    problem->SetParameterBlockConstant(data);
+    return;
+  }
+  if (pb.quaternion) {
+    problem->SetManifold(data, new ceres::QuaternionManifold);
+    return;
+  }
+  if (!pb.AllFree()) {
+    std::vector<int> fixed;
+    for (int i = 0; i < static_cast<int>(pb.free.size()); ++i) {
+      if (!pb.free[i]) fixed.push_back(i);
+    }
+    problem->SetManifold(data, new ceres::SubsetManifold(static_cast<int>(pb.free.size()), fixed));
+  }
+}
+
+// σ of ω φ κ from the tangent-space covariance of a quaternion block.
+Eigen::Vector3d RotationSigma(const Eigen::Vector4d& q, const Eigen::Matrix3d& tangent_cov) {
+  ceres::QuaternionManifold manifold;
+  double opk0[3];
+  models::OmegaPhiKappaFromQuaternion(q.data(), &opk0[0], &opk0[1], &opk0[2]);
+  Eigen::Matrix3d J;
+  const double h = 1e-7;
+  for (int k = 0; k < 3; ++k) {
+    double delta_plus[3] = {0, 0, 0}, delta_minus[3] = {0, 0, 0};
+    delta_plus[k] = h;
+    delta_minus[k] = -h;
+    Eigen::Vector4d qp, qm;
+    manifold.Plus(q.data(), delta_plus, qp.data());
+    manifold.Plus(q.data(), delta_minus, qm.data());
+    double a[3], b[3];
+    models::OmegaPhiKappaFromQuaternion(qp.data(), &a[0], &a[1], &a[2]);
+    models::OmegaPhiKappaFromQuaternion(qm.data(), &b[0], &b[1], &b[2]);
+    for (int i = 0; i < 3; ++i) {
+      double d = a[i] - b[i];
+      d = std::remainder(d, 2.0 * M_PI);
+      J(i, k) = d / (2.0 * h);
+    }
+  }
+  const Eigen::Matrix3d cov = J * tangent_cov * J.transpose();
+  return cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+}  // namespace
+
+bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, std::string* error) {
+  if (!options.Check(error)) return false;
+  *result = AdjustResult{};
+  result->residual = options.residual;
+  result->loss = options.loss;
+  const int num_images = static_cast<int>(block->images.size());
+  const int num_points = static_cast<int>(block->points.size());
+  if (num_images == 0 || block->observations.empty()) {
+    *error = "nothing to adjust: the block has no images or no image observations";
+    return false;
+  }
+
+  // Which points the adjustment determines: seen in >= 2 images, or control.
+  std::vector<int> views(num_points, 0);
+  for (const Observation& o : block->observations) {
+    if (o.image < 0 || o.image >= num_images || o.point < 0 || o.point >= num_points) {
+      *error = "an observation refers to an image or point that does not exist";
+      return false;
+    }
+    ++views[o.point];
+  }
+  std::vector<bool> determined(num_points, false);
+  for (int i = 0; i < num_points; ++i) {
+    determined[i] = views[i] >= 2 || (views[i] >= 1 && block->points[i].kind == PointKind::kControl);
+  }
+
+  ParameterSpace space;
+  if (!ParameterSpace::Build(*block, &space, error)) return false;
+  bool has_control = false, has_position_prior = false, user_fixed = false;
+  for (int i = 0; i < num_points; ++i) {
+    has_control = has_control || (block->points[i].kind == PointKind::kControl && determined[i]);
+  }
+  for (const ParamPrior& p : block->param_priors) {
+    has_position_prior = has_position_prior || p.param == "X0" || p.param == "Y0" || p.param == "Z0";
+  }
+  for (const Image& image : block->images) user_fixed = user_fixed || !image.freedom.fixed.empty();
+  if (has_control || has_position_prior) {
+    result->datum = has_control ? "control points" : "";
+    if (has_position_prior) result->datum += std::string(has_control ? " and " : "") + "projection-centre priors";
+  } else if (user_fixed) {
+    result->datum = "the parameters the project fixes";
+  } else if (options.automatic_datum) {
+    result->datum = ChooseDatum(*block, &space);
+  }
+
+  // Every observation must project at the start values.
+  space.CopyToChains(block);
+  std::vector<int> failing;
+  for (size_t k = 0; k < block->observations.size(); ++k) {
+    const Observation& o = block->observations[k];
+    Eigen::Vector2d xp;
+    if (!block->images[o.image].chain.Project(block->points[o.point].Xbar, &xp)) {
+      failing.push_back(static_cast<int>(k));
+    }
+  }
+  if (!failing.empty()) {
+    const Observation& o = block->observations[failing[0]];
+    *error = std::to_string(failing.size()) + " observation(s) do not project at the start values, "
+             "e.g. point " + block->points[o.point].id + " in image " + block->images[o.image].id;
+    return false;
+  }
+
+  const bool universal = options.residual == ResidualKind::kUniversal;
+  TableManager tables(block, &space, universal);
+  if (!tables.Initialise(error)) return false;
+
+  ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = &tables;
+  ceres::Problem problem(problem_options);
+  for (ParameterBlock& pb : space.blocks()) {
+    problem.AddParameterBlock(pb.values.data(), static_cast<int>(pb.values.size()));
+  }
+  for (ParameterBlock& pb : space.blocks()) SetManifold(&problem, pb);
+
+  std::vector<ResidualLayout> layouts;
+  for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
+
+  auto make_loss = [&]() -> ceres::LossFunction* {
+    switch (options.loss) {
+      case LossKind::kHuber:
+        return new ceres::HuberLoss(options.loss_scale);
+      case LossKind::kCauchy:
+        return new ceres::CauchyLoss(options.loss_scale);
+      case LossKind::kNone:
+        return nullptr;
+    }
+    return nullptr;
+  };
+
+  int num_equations = 0;
+  std::vector<bool> in_problem(num_points, false);
+  for (const Observation& o : block->observations) {
+    if (!determined[o.point]) continue;
+    const Eigen::Matrix2d sqrt_info = o.sigma.cwiseInverse().asDiagonal();
+    models::ImageChain* chain = &block->images[o.image].chain;
+    ceres::CostFunction* cost;
+    if (universal) {
+      auto* r = new UniversalResidual(chain, tables.table_ptr(o.image), layouts[o.image], o.xp,
+                                      sqrt_info);
+      tables.AddResidual(o.image, o.point, r);
+      cost = r;
+    } else {
+      cost = new RigorousChainResidual(chain, layouts[o.image], o.xp, sqrt_info);
+    }
+    std::vector<double*> blocks = {block->points[o.point].Xbar.data()};
+    for (int b : space.image_blocks(o.image)) blocks.push_back(space.blocks()[b].values.data());
+    problem.AddResidualBlock(cost, make_loss(), blocks);
+    in_problem[o.point] = true;
+    num_equations += 2;
+  }
+  for (int i = 0; i < num_points; ++i) {
+    const ObjectPoint& p = block->points[i];
+    if (p.kind == PointKind::kControl && in_problem[i]) {
+      problem.AddResidualBlock(new ControlResidual(p.reference, p.sigma), nullptr,
+                               block->points[i].Xbar.data());
+      num_equations += 3;
+    }
+  }
+  for (const ParamPrior& prior : block->param_priors) {
+    int b = -1, index = -1;
+    if (!space.FindFParam(*block, prior.image, prior.param, &b, &index)) {
+      *error = "image " + block->images[prior.image].id + ": its taking model has no parameter '" +
+               prior.param + "' for a prior";
+      return false;
+    }
+    problem.AddResidualBlock(
+        new ParamPriorResidual(static_cast<int>(space.blocks()[b].values.size()), index,
+                               prior.value, prior.sigma),
+        nullptr, space.blocks()[b].values.data());
+    num_equations += 1;
+  }
+  for (const AttitudePrior& prior : block->attitude_priors) {
+    const int b = RotationBlock(*block, space, prior.image);
+    if (b < 0) {
+      *error = "image " + block->images[prior.image].id + ": no rotation for an attitude prior";
+      return false;
+    }
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<AttitudePriorFunctor, 3, 4>(
+            new AttitudePriorFunctor{prior.q, prior.sigma}),
+        nullptr, space.blocks()[b].values.data());
+    num_equations += 3;
+  }
+
+  // Unknowns: free parameters of the blocks in the problem, and points.
+  int num_unknowns = 0;
+  for (const ParameterBlock& pb : space.blocks()) {
+    for (bool f : pb.free) num_unknowns += f ? 1 : 0;
+    if (pb.quaternion && pb.AllFree()) num_unknowns -= 1;
+  }
+  for (int i = 0; i < num_points; ++i) num_unknowns += in_problem[i] ? 3 : 0;
+  result->num_observations = num_equations;
+  result->num_unknowns = num_unknowns;
+  result->redundancy = num_equations - num_unknowns;
+
+  ceres::Solver::Options solver;
+  ceres::StringToLinearSolverType(Upper(options.linear_solver), &solver.linear_solver_type);
+  ceres::StringToPreconditionerType(Upper(options.preconditioner), &solver.preconditioner_type);
+  ceres::StringToSparseLinearAlgebraLibraryType(Upper(options.sparse_linear_algebra_library),
+                                                &solver.sparse_linear_algebra_library_type);
+  solver.max_num_iterations = options.num_iterations;
+  solver.num_threads = options.num_threads > 0
+                           ? options.num_threads
+                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  solver.minimizer_progress_to_stdout = options.progress;
+  solver.function_tolerance = options.function_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.update_state_every_iteration = true;
+  StickyCallback sticky(&tables);
+  if (universal) solver.callbacks.push_back(&sticky);
+  if (solver.linear_solver_type == ceres::SPARSE_SCHUR ||
+      solver.linear_solver_type == ceres::DENSE_SCHUR ||
+      solver.linear_solver_type == ceres::ITERATIVE_SCHUR) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int i = 0; i < num_points; ++i) {
+      if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
+    }
+    for (ParameterBlock& pb : space.blocks()) ordering->AddElementToGroup(pb.values.data(), 1);
+    solver.linear_solver_ordering = ordering;
+  }
+  std::string solver_error;
+  if (!solver.IsValid(&solver_error)) {
+    *error = "solver options: " + solver_error;
+    return false;
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  ceres::Solve(solver, &problem, &result->summary);
+  result->seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  space.CopyToChains(block);
+  result->table_builds = tables.builds();
+  result->table_refreshes = tables.refreshes();
+
+  // Residuals at the solution, rigorous chain, without the robust loss.
+  double vPv = 0.0, sum_v2 = 0.0;
+  int n_v = 0;
+  result->observations.resize(block->observations.size());
+  std::map<int, ImageStats> per_image;
+  for (size_t k = 0; k < block->observations.size(); ++k) {
+    const Observation& o = block->observations[k];
+    ObservationResult& r = result->observations[k];
+    Eigen::Vector2d xp;
+    if (!determined[o.point] || !block->images[o.image].chain.Project(block->points[o.point].Xbar, &xp)) {
+      r.valid = false;
+      continue;
+    }
+    r.v = o.xp - xp;
+    r.normalized = r.v.cwiseQuotient(o.sigma);
+    r.flagged = r.normalized.cwiseAbs().maxCoeff() > options.flag_threshold;
+    vPv += r.normalized.squaredNorm();
+    sum_v2 += r.v.squaredNorm();
+    n_v += 2;
+  }
+  for (int i = 0; i < num_points; ++i) {
+    const ObjectPoint& p = block->points[i];
+    if (p.kind == PointKind::kControl && in_problem[i]) {
+      vPv += (p.Xbar - p.reference).cwiseQuotient(p.sigma).squaredNorm();
+    }
+  }
+  for (const ParamPrior& prior : block->param_priors) {
+    int b = -1, index = -1;
+    space.FindFParam(*block, prior.image, prior.param, &b, &index);
+    const double e = (space.blocks()[b].values[index] - prior.value) / prior.sigma;
+    vPv += e * e;
+  }
+  for (const AttitudePrior& prior : block->attitude_priors) {
+    const int b = RotationBlock(*block, space, prior.image);
+    AttitudePriorFunctor f{prior.q, prior.sigma};
+    double r3[3];
+    f(space.blocks()[b].values.data(), r3);
+    vPv += r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2];
+  }
+  result->sigma0 = result->redundancy > 0 ? std::sqrt(vPv / result->redundancy) : 0.0;
+  result->rms_image_residual = n_v > 0 ? std::sqrt(sum_v2 / n_v) : 0.0;
+
+  // Per image and per camera statistics, flagged observations.
+  result->images.resize(num_images);
+  result->cameras.resize(block->cameras.size());
+  std::vector<double> image_v2(num_images, 0.0), image_n2(num_images, 0.0), camera_v2(block->cameras.size(), 0.0);
+  for (int j = 0; j < num_images; ++j) result->images[j].id = block->images[j].id;
+  for (size_t c = 0; c < block->cameras.size(); ++c) result->cameras[c].id = block->cameras[c].id;
+  for (const Image& image : block->images) ++result->cameras[image.camera].images;
+  for (size_t k = 0; k < block->observations.size(); ++k) {
+    const ObservationResult& r = result->observations[k];
+    if (!r.valid) continue;
+    const Observation& o = block->observations[k];
+    ImageStats& s = result->images[o.image];
+    ++s.observations;
+    image_v2[o.image] += r.v.squaredNorm();
+    image_n2[o.image] += r.normalized.squaredNorm();
+    const int c = block->images[o.image].camera;
+    ++result->cameras[c].observations;
+    camera_v2[c] += r.v.squaredNorm();
+    if (r.flagged) {
+      ++s.flagged;
+      result->flagged.push_back(static_cast<int>(k));
+    }
+  }
+  for (int j = 0; j < num_images; ++j) {
+    ImageStats& s = result->images[j];
+    if (s.observations > 0) {
+      s.rms = std::sqrt(image_v2[j] / (2.0 * s.observations));
+      s.rms_normalized = std::sqrt(image_n2[j] / (2.0 * s.observations));
+    }
+  }
+  for (size_t c = 0; c < block->cameras.size(); ++c) {
+    if (result->cameras[c].observations > 0) {
+      result->cameras[c].rms = std::sqrt(camera_v2[c] / (2.0 * result->cameras[c].observations));
+    }
+  }
+  std::sort(result->flagged.begin(), result->flagged.end(), [&](int a, int b) {
+    return result->observations[a].normalized.cwiseAbs().maxCoeff() >
+           result->observations[b].normalized.cwiseAbs().maxCoeff();
+  });
+
+  // Check points.
+  double ex = 0, ey = 0, ez = 0;
+  for (int i = 0; i < num_points; ++i) {
+    const ObjectPoint& p = block->points[i];
+    if (p.kind != PointKind::kCheck || !in_problem[i]) continue;
+    const Eigen::Vector3d e = p.Xbar - p.reference;
+    ex += e[0] * e[0];
+    ey += e[1] * e[1];
+    ez += e[2] * e[2];
+    CheckPointStats& c = result->check_points;
+    c.max_abs_x = std::max(c.max_abs_x, std::abs(e[0]));
+    c.max_abs_y = std::max(c.max_abs_y, std::abs(e[1]));
+    c.max_abs_z = std::max(c.max_abs_z, std::abs(e[2]));
+    ++c.count;
+  }
+  if (result->check_points.count > 0) {
+    const double n = result->check_points.count;
+    result->check_points.rmse_x = std::sqrt(ex / n);
+    result->check_points.rmse_y = std::sqrt(ey / n);
+    result->check_points.rmse_z = std::sqrt(ez / n);
+  }
+
+  // Tables at the solution.
+  for (int j = 0; j < num_images; ++j) {
+    result->segments.push_back(universal ? tables.table(j).num_segments() : 0);
+    result->table_max_error.push_back(universal ? tables.table(j).stats().max_error : 0.0);
+  }
+
+  // Precision.
+  result->point_sigma.assign(num_points, Eigen::Vector3d::Zero());
+  result->image_position_sigma.assign(num_images, Eigen::Vector3d::Zero());
+  result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Zero());
+  for (ParameterBlock& pb : space.blocks()) {
+    if (pb.scope == models::ParamScope::kImage) continue;
+    for (size_t i = 0; i < pb.values.size(); ++i) {
+      result->camera_params.push_back({pb.name, pb.param_names[i], pb.values[i], 0.0, pb.free[i]});
+    }
+  }
+  if (options.compute_covariance && result->IsSolutionUsable()) {
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::SPARSE_QR;
+    cov_options.num_threads = solver.num_threads;
+    ceres::Covariance covariance(cov_options);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (int i = 0; i < num_points; ++i) {
+      if (in_problem[i]) pairs.push_back({block->points[i].Xbar.data(), block->points[i].Xbar.data()});
+    }
+    for (ParameterBlock& pb : space.blocks()) {
+      if (pb.AnyFree()) pairs.push_back({pb.values.data(), pb.values.data()});
+    }
+    const double s0 = result->sigma0 > 0.0 ? result->sigma0 : 1.0;
+    if (covariance.Compute(pairs, &problem)) {
+      result->covariance_ok = true;
+      result->covariance_message = "a-posteriori: sigma0 * sqrt(q), q from ceres::Covariance (SPARSE_QR)";
+      for (int i = 0; i < num_points; ++i) {
+        if (!in_problem[i]) continue;
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C;
+        covariance.GetCovarianceBlock(block->points[i].Xbar.data(), block->points[i].Xbar.data(), C.data());
+        result->point_sigma[i] = s0 * C.diagonal().cwiseMax(0.0).cwiseSqrt();
+      }
+      std::map<const ParameterBlock*, std::vector<double>> block_sigma;
+      for (ParameterBlock& pb : space.blocks()) {
+        if (!pb.AnyFree()) continue;
+        const int n = static_cast<int>(pb.values.size());
+        if (pb.quaternion) {
+          Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C;
+          covariance.GetCovarianceBlockInTangentSpace(pb.values.data(), pb.values.data(), C.data());
+          const Eigen::Vector4d q(pb.values[0], pb.values[1], pb.values[2], pb.values[3]);
+          const Eigen::Vector3d sigma = s0 * RotationSigma(q, C);
+          if (pb.scope == models::ParamScope::kImage && pb.owner >= 0) {
+            result->image_rotation_sigma[pb.owner] = sigma;
+          }
+          continue;
+        }
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
+        covariance.GetCovarianceBlock(pb.values.data(), pb.values.data(), C.data());
+        std::vector<double> sig(n);
+        for (int i = 0; i < n; ++i) sig[i] = pb.free[i] ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
+        block_sigma[&pb] = sig;
+        if (pb.scope == models::ParamScope::kImage && pb.owner >= 0) {
+          for (int i = 0; i < n; ++i) {
+            const std::string& name = pb.param_names[i];
+            if (name == "X0") result->image_position_sigma[pb.owner][0] = sig[i];
+            if (name == "Y0") result->image_position_sigma[pb.owner][1] = sig[i];
+            if (name == "Z0") result->image_position_sigma[pb.owner][2] = sig[i];
+          }
+        }
+      }
+      for (ParamEstimate& e : result->camera_params) {
+        for (const auto& [pb, sig] : block_sigma) {
+          if (pb->name != e.block) continue;
+          for (size_t i = 0; i < pb->param_names.size(); ++i) {
+            if (pb->param_names[i] == e.name) e.sigma = sig[i];
+          }
+        }
+      }
+    } else {
+      result->covariance_message = "ceres::Covariance failed: the normal matrix is rank deficient "
+                                   "(datum defect or undetermined parameters)";
+    }
+  } else if (!options.compute_covariance) {
+    result->covariance_message = "not computed (--covariance=false)";
+  }
+  return true;
+}
+
+}  // namespace uniat::adjust

@@ -1,0 +1,228 @@
+#include "adjust/parameter_space.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace uniat::adjust {
+
+bool ParameterBlock::AnyFree() const {
+  return std::find(free.begin(), free.end(), true) != free.end();
+}
+
+bool ParameterBlock::AllFree() const {
+  return std::find(free.begin(), free.end(), false) == free.end();
+}
+
+namespace {
+
+using models::ParamScope;
+
+enum class StageKind { kU, kF, kG };
+
+ParamScope EffectiveScope(StageKind kind, ParamScope scope) {
+  if (scope != ParamScope::kDefault) return scope;
+  switch (kind) {
+    case StageKind::kU:
+      return ParamScope::kBlock;
+    case StageKind::kF:
+      return ParamScope::kImage;
+    case StageKind::kG:
+      return ParamScope::kCamera;
+  }
+  return ParamScope::kImage;
+}
+
+struct StageRef {
+  StageKind kind;
+  int index;  // U or G stage index
+  const models::Model* model;
+  int offset;  // chain column offset
+};
+
+std::vector<StageRef> Stages(const models::ImageChain& chain) {
+  std::vector<StageRef> out;
+  for (size_t i = 0; i < chain.U().size(); ++i) {
+    out.push_back({StageKind::kU, static_cast<int>(i), chain.U()[i].model.get(),
+                   chain.U_offset(static_cast<int>(i))});
+  }
+  out.push_back({StageKind::kF, 0, chain.F().model.get(), chain.F_offset()});
+  for (size_t i = 0; i < chain.G().size(); ++i) {
+    out.push_back({StageKind::kG, static_cast<int>(i), chain.G()[i].model.get(),
+                   chain.G_offset(static_cast<int>(i))});
+  }
+  return out;
+}
+
+const std::vector<double>& StageParams(const models::ImageChain& chain, const StageRef& s) {
+  switch (s.kind) {
+    case StageKind::kU:
+      return chain.U()[s.index].params;
+    case StageKind::kF:
+      return chain.F().params;
+    case StageKind::kG:
+      return chain.G()[s.index].params;
+  }
+  return chain.F().params;
+}
+
+std::vector<double>& MutableStageParams(models::ImageChain* chain, StageKind kind, int index) {
+  switch (kind) {
+    case StageKind::kU:
+      return chain->mutable_U_params(index);
+    case StageKind::kF:
+      return chain->mutable_F_params();
+    case StageKind::kG:
+      return chain->mutable_G_params(index);
+  }
+  return chain->mutable_F_params();
+}
+
+std::string KindName(StageKind kind) {
+  return kind == StageKind::kU ? "U" : kind == StageKind::kF ? "F" : "G";
+}
+
+}  // namespace
+
+bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::string* error) {
+  ParameterSpace s;
+  std::map<std::string, int> block_ids;                 // block key -> id
+  std::map<std::string, std::pair<int, int>> slots;     // slot key -> (block, index)
+  for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
+    const Image& image = block.images[j];
+    const Camera& camera = block.cameras[image.camera];
+    const models::ImageChain& chain = image.chain;
+    ColumnMap map;
+    map.block.assign(chain.num_params(), -1);
+    map.index.assign(chain.num_params(), -1);
+    std::vector<int> used;
+    for (const StageRef& stage : Stages(chain)) {
+      const auto& info = stage.model->params_info();
+      const std::vector<double>& values = StageParams(chain, stage);
+      const std::vector<int> quaternions = stage.model->quaternion_offsets();
+      for (int p = 0; p < static_cast<int>(info.size()); ++p) {
+        const ParamScope scope = EffectiveScope(stage.kind, info[p].scope);
+        const int owner = scope == ParamScope::kImage    ? j
+                          : scope == ParamScope::kCamera ? image.camera
+                                                         : -1;
+        const std::string owner_key = scope == ParamScope::kImage    ? "image:" + image.id
+                                      : scope == ParamScope::kCamera ? "camera:" + camera.id
+                                                                     : "block";
+        std::string stage_key = KindName(stage.kind) + std::to_string(stage.index) + ":" +
+                                stage.model->name();
+        std::string slot_key = owner_key + "|" + stage_key + "|" + info[p].name;
+        // A G parameter named like a camera-scoped F parameter is that parameter.
+        if (stage.kind == StageKind::kG) {
+          const int fi = chain.F().model->ParamIndex(info[p].name);
+          if (fi >= 0) {
+            const ParamScope fscope =
+                EffectiveScope(StageKind::kF, chain.F().model->params_info()[fi].scope);
+            if (fscope == scope) {
+              slot_key = owner_key + "|F0:" + chain.F().model->name() + "|" + info[p].name;
+            }
+          }
+        }
+        auto slot = slots.find(slot_key);
+        if (slot == slots.end()) {
+          int quaternion_start = -1;
+          for (int q : quaternions) {
+            if (p >= q && p < q + 4) quaternion_start = q;
+          }
+          const std::string block_key =
+              owner_key + "|" + stage_key + (quaternion_start >= 0
+                                                 ? "|q" + std::to_string(quaternion_start)
+                                                 : std::string("|main"));
+          auto b = block_ids.find(block_key);
+          if (b == block_ids.end()) {
+            ParameterBlock pb;
+            pb.name = (scope == ParamScope::kImage    ? "image " + image.id
+                       : scope == ParamScope::kCamera ? "camera " + camera.id
+                                                      : std::string("object system")) +
+                      " " + stage.model->name() + (quaternion_start >= 0 ? " rotation" : "");
+            pb.quaternion = quaternion_start >= 0;
+            pb.scope = scope;
+            pb.owner = owner;
+            b = block_ids.emplace(block_key, static_cast<int>(s.blocks_.size())).first;
+            s.blocks_.push_back(pb);
+          }
+          ParameterBlock& pb = s.blocks_[b->second];
+          const ParamFreedom& freedom = scope == ParamScope::kImage    ? image.freedom
+                                        : scope == ParamScope::kCamera ? camera.freedom
+                                        : (stage.kind == StageKind::kU &&
+                                           stage.index < static_cast<int>(
+                                                             block.object_system_freedom.size()))
+                                            ? block.object_system_freedom[stage.index]
+                                            : ParamFreedom{};
+          const std::string free_name = pb.quaternion ? "rotation" : info[p].name;
+          pb.param_names.push_back(info[p].name);
+          pb.values.push_back(values[p]);
+          pb.free.push_back(freedom.IsFree(free_name, info[p].adjustable));
+          slot = slots.emplace(slot_key, std::make_pair(b->second,
+                                                        static_cast<int>(pb.values.size()) - 1))
+                     .first;
+        } else {
+          const ParameterBlock& pb = s.blocks_[slot->second.first];
+          const double existing = pb.values[slot->second.second];
+          if (std::abs(existing - values[p]) > 1e-12 * (1.0 + std::abs(existing))) {
+            *error = "image " + image.id + ": " + stage.model->name() + " parameter " +
+                     info[p].name + " = " + std::to_string(values[p]) +
+                     " differs from the value shared in '" + pb.name + "' (" +
+                     std::to_string(existing) + ")";
+            return false;
+          }
+        }
+        map.block[stage.offset + p] = slot->second.first;
+        map.index[stage.offset + p] = slot->second.second;
+        if (std::find(used.begin(), used.end(), slot->second.first) == used.end()) {
+          used.push_back(slot->second.first);
+        }
+      }
+    }
+    s.columns_.push_back(map);
+    s.image_blocks_.push_back(used);
+  }
+  *space = std::move(s);
+  return true;
+}
+
+bool ParameterSpace::FindFParam(const Block& block, int image, const std::string& name,
+                                int* block_id, int* index) const {
+  const models::ImageChain& chain = block.images[image].chain;
+  const int p = chain.F().model->ParamIndex(name);
+  if (p < 0) return false;
+  *block_id = columns_[image].block[chain.F_offset() + p];
+  *index = columns_[image].index[chain.F_offset() + p];
+  return true;
+}
+
+std::vector<bool> ParameterSpace::CopyToChains(Block* block) const {
+  std::vector<bool> changed(block->images.size(), false);
+  for (int j = 0; j < static_cast<int>(block->images.size()); ++j) {
+    models::ImageChain& chain = block->images[j].chain;
+    const ColumnMap& map = columns_[j];
+    for (const StageRef& stage : Stages(chain)) {
+      std::vector<double>& params = MutableStageParams(&chain, stage.kind, stage.index);
+      for (int p = 0; p < static_cast<int>(params.size()); ++p) {
+        const int c = stage.offset + p;
+        const double v = blocks_[map.block[c]].values[map.index[c]];
+        if (params[p] != v) {
+          params[p] = v;
+          changed[j] = true;
+        }
+      }
+    }
+    if (changed[j]) chain.Refresh();
+  }
+  return changed;
+}
+
+int ParameterSpace::num_free_params() const {
+  int n = 0;
+  for (const ParameterBlock& b : blocks_) {
+    for (bool f : b.free) n += f ? 1 : 0;
+    if (b.quaternion && b.AllFree()) n -= 1;  // the unit norm
+  }
+  return n;
+}
+
+}  // namespace uniat::adjust

@@ -1,0 +1,75 @@
+// The adjustment's parameter blocks and how each image's chain reads them.
+//
+// Every parameter of every chain stage has a scope (models/model.h
+// ParamScope): per image (exterior orientation), per camera (interior
+// orientation, distortion: shared by the camera's images) or per block (the
+// object system). Parameters of one stage and scope owner form one Ceres
+// parameter block; a unit-quaternion run (qw qx qy qz) is a block of its own
+// on ceres::QuaternionManifold. A correction parameter named like a taking
+// parameter of the same camera (Brown's xp_H, yp_H) is the same parameter.
+//
+// ColumnMap: for each column of an image's chain parameter Jacobian
+// (ImageChain::ParamNames order), the block it lives in and its index there.
+// CopyToChains writes the block values into the chains (what the solver's
+// evaluation callback does before every new evaluation point).
+
+#ifndef UNIAT_ADJUST_PARAMETER_SPACE_H_
+#define UNIAT_ADJUST_PARAMETER_SPACE_H_
+
+#include <string>
+#include <vector>
+
+#include "adjust/block.h"
+
+namespace uniat::adjust {
+
+struct ParameterBlock {
+  std::string name;                      // e.g. "image 101 frame", "camera dmc brown"
+  std::vector<std::string> param_names;  // e.g. X0 Y0 Z0; qw qx qy qz; k1 k2
+  std::vector<double> values;
+  std::vector<bool> free;
+  bool quaternion = false;  // qw qx qy qz
+  models::ParamScope scope = models::ParamScope::kImage;
+  int owner = -1;  // image or camera index (-1 for block scope)
+
+  bool AnyFree() const;
+  bool AllFree() const;
+};
+
+struct ColumnMap {
+  std::vector<int> block;  // per chain column: parameter block id
+  std::vector<int> index;  // per chain column: index within that block
+};
+
+class ParameterSpace {
+ public:
+  // The blocks of `block`, with values from the chains and freedom from the
+  // models' defaults and the project's free/fixed lists. Returns false
+  // (with *error) if two images of a camera disagree on a camera parameter.
+  static bool Build(const Block& block, ParameterSpace* space, std::string* error);
+
+  std::vector<ParameterBlock>& blocks() { return blocks_; }
+  const std::vector<ParameterBlock>& blocks() const { return blocks_; }
+  const ColumnMap& columns(int image) const { return columns_[image]; }
+  // Distinct blocks image `image` reads, in first-use order.
+  const std::vector<int>& image_blocks(int image) const { return image_blocks_[image]; }
+  // The block and index of taking-model parameter `name` of image `image`,
+  // or false.
+  bool FindFParam(const Block& block, int image, const std::string& name, int* block_id,
+                  int* index) const;
+
+  // Writes block values into the chain stage parameters of every image whose
+  // values changed (and refreshes them); returns which images changed.
+  std::vector<bool> CopyToChains(Block* block) const;
+
+  int num_free_params() const;
+
+ private:
+  std::vector<ParameterBlock> blocks_;
+  std::vector<ColumnMap> columns_;
+  std::vector<std::vector<int>> image_blocks_;
+};
+
+}  // namespace uniat::adjust
+
+#endif  // UNIAT_ADJUST_PARAMETER_SPACE_H_

@@ -1,0 +1,171 @@
+#include "io/project_writer.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = M_PI / 180.0;
+
+void MakeDir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw std::runtime_error(dir + ": cannot create the folder");
+}
+
+std::string Path(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
+
+void ImageRow(std::ostream& out, const adjust::Image& image, bool with_camera,
+              const adjust::Block& block) {
+  const auto& F = image.chain.F();
+  const int qw = F.model->ParamIndex("qw");
+  double opk[3] = {0, 0, 0};
+  if (qw >= 0) models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
+  out << image.id << " ";
+  if (with_camera) out << block.cameras[image.camera].id << " ";
+  out << F.params[F.model->ParamIndex("X0")] << " " << F.params[F.model->ParamIndex("Y0")] << " "
+      << F.params[F.model->ParamIndex("Z0")] << " " << opk[0] / kDeg << " " << opk[1] / kDeg << " "
+      << opk[2] / kDeg << "\n";
+}
+
+nlohmann::json CameraJson(const adjust::Block& block, int c) {
+  nlohmann::json cam;
+  const adjust::Camera& camera = block.cameras[c];
+  cam["id"] = camera.id;
+  int first = -1;
+  for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
+    if (block.images[j].camera == c) {
+      first = j;
+      break;
+    }
+  }
+  cam["unit"] = camera.unit;
+  cam["extent"] = {camera.extent[0], camera.extent[1], camera.extent[2], camera.extent[3]};
+  if (first < 0) return cam;
+  const models::ImageChain& chain = block.images[first].chain;
+  cam["model"] = chain.F().model->name();
+  nlohmann::json params = nlohmann::json::object();
+  const auto& info = chain.F().model->params_info();
+  for (size_t i = 0; i < info.size(); ++i) {
+    if (info[i].scope == models::ParamScope::kCamera) params[info[i].name] = chain.F().params[i];
+  }
+  cam["params"] = params;
+  nlohmann::json corrections = nlohmann::json::array();
+  for (const auto& g : chain.G()) {
+    nlohmann::json gp = nlohmann::json::object();
+    const auto& ginfo = g.model->params_info();
+    for (size_t i = 0; i < ginfo.size(); ++i) {
+      if (chain.F().model->ParamIndex(ginfo[i].name) >= 0) continue;  // tied to F
+      gp[ginfo[i].name] = g.params[i];
+    }
+    corrections.push_back({{"model", g.model->name()}, {"params", gp}});
+  }
+  if (!corrections.empty()) cam["corrections"] = corrections;
+  return cam;
+}
+
+}  // namespace
+
+void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description) {
+  MakeDir(dir);
+  nlohmann::json project;
+  project["uniat_project"] = 1;
+  project["description"] = description;
+  project["angle_unit"] = "deg";
+  project["height_range"] = {block.height_min, block.height_max};
+  nlohmann::json cameras = nlohmann::json::array();
+  for (size_t c = 0; c < block.cameras.size(); ++c) {
+    nlohmann::json cam = CameraJson(block, static_cast<int>(c));
+    for (const auto& o : block.observations) {
+      if (block.images[o.image].camera == static_cast<int>(c)) {
+        cam["sigma"] = {o.sigma[0], o.sigma[1]};
+        break;
+      }
+    }
+    cameras.push_back(cam);
+  }
+  project["cameras"] = cameras;
+  project["images"] = "images.txt";
+  project["points"] = "points.txt";
+  project["observations"] = "observations.txt";
+
+  std::ostringstream images, points, observations, control, gnss;
+  for (auto* s : {&images, &points, &observations, &control, &gnss}) *s << std::setprecision(12);
+  images << "# start values; angles in deg\n# id camera X0 Y0 Z0 omega phi kappa\n";
+  for (const auto& image : block.images) ImageRow(images, image, true, block);
+  points << "# start values\n# id X Y Z\n";
+  bool has_control = false;
+  control << "# point X Y Z sigma_X sigma_Y sigma_Z [check]\n";
+  for (const auto& p : block.points) {
+    points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << "\n";
+    if (p.kind == adjust::PointKind::kControl) {
+      control << p.id << " " << p.reference[0] << " " << p.reference[1] << " " << p.reference[2] << " "
+              << p.sigma[0] << " " << p.sigma[1] << " " << p.sigma[2] << "\n";
+      has_control = true;
+    } else if (p.kind == adjust::PointKind::kCheck) {
+      const Eigen::Vector3d s = p.sigma.maxCoeff() > 0 ? p.sigma : Eigen::Vector3d::Constant(0.01);
+      control << p.id << " " << p.reference[0] << " " << p.reference[1] << " " << p.reference[2] << " "
+              << s[0] << " " << s[1] << " " << s[2] << " check\n";
+      has_control = true;
+    }
+  }
+  observations << "# image point x y sigma_x sigma_y\n";
+  for (const auto& o : block.observations) {
+    observations << block.images[o.image].id << " " << block.points[o.point].id << " " << o.xp[0] << " "
+                 << o.xp[1] << " " << o.sigma[0] << " " << o.sigma[1] << "\n";
+  }
+  // GNSS: priors on X0 Y0 Z0 of the same image, in order.
+  gnss << "# image X0 Y0 Z0 sigma_X sigma_Y sigma_Z\n";
+  bool has_gnss = false;
+  for (size_t k = 0; k + 2 < block.param_priors.size(); k += 3) {
+    const auto& a = block.param_priors[k];
+    const auto& b = block.param_priors[k + 1];
+    const auto& c = block.param_priors[k + 2];
+    if (a.param != "X0" || b.param != "Y0" || c.param != "Z0" || a.image != b.image || a.image != c.image) {
+      throw std::runtime_error("WriteProject: priors other than X0 Y0 Z0 triples are not written");
+    }
+    gnss << block.images[a.image].id << " " << a.value << " " << b.value << " " << c.value << " " << a.sigma
+         << " " << b.sigma << " " << c.sigma << "\n";
+    has_gnss = true;
+  }
+  if (has_control) project["control"] = "control.txt";
+  if (has_gnss) project["gnss"] = "gnss.txt";
+  WriteFileAtomically(Path(dir, "images.txt"), images.str());
+  WriteFileAtomically(Path(dir, "points.txt"), points.str());
+  WriteFileAtomically(Path(dir, "observations.txt"), observations.str());
+  if (has_control) WriteFileAtomically(Path(dir, "control.txt"), control.str());
+  if (has_gnss) WriteFileAtomically(Path(dir, "gnss.txt"), gnss.str());
+  WriteFileAtomically(Path(dir, "project.json"), project.dump(2) + "\n");
+}
+
+void WriteTruth(const std::string& dir, const adjust::Block& truth) {
+  MakeDir(dir);
+  std::ostringstream images, points;
+  images << std::setprecision(12) << "# true orientations; angles in deg\n# id X0 Y0 Z0 omega phi kappa\n";
+  for (const auto& image : truth.images) ImageRow(images, image, false, truth);
+  points << std::setprecision(12) << "# true object points\n# id X Y Z kind\n";
+  for (const auto& p : truth.points) {
+    points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << " "
+           << (p.kind == adjust::PointKind::kControl ? "control"
+               : p.kind == adjust::PointKind::kCheck ? "check"
+                                                     : "tie")
+           << "\n";
+  }
+  nlohmann::json cameras = nlohmann::json::array();
+  for (size_t c = 0; c < truth.cameras.size(); ++c) cameras.push_back(CameraJson(truth, static_cast<int>(c)));
+  WriteFileAtomically(Path(dir, "truth_images.txt"), images.str());
+  WriteFileAtomically(Path(dir, "truth_points.txt"), points.str());
+  WriteFileAtomically(Path(dir, "truth_cameras.json"), cameras.dump(2) + "\n");
+}
+
+}  // namespace uniat::io

@@ -1,0 +1,26 @@
+// Writes a block as a project (project.json and its tables), e.g. what
+// `uniat simulate` generates. Frame-like taking models only need X0 Y0 Z0
+// and a quaternion per image (written as omega phi kappa in deg); camera
+// parameters and corrections come from the first image of each camera.
+
+#ifndef UNIAT_IO_PROJECT_WRITER_H_
+#define UNIAT_IO_PROJECT_WRITER_H_
+
+#include <string>
+
+#include "adjust/block.h"
+
+namespace uniat::io {
+
+// Writes dir/project.json, images.txt, points.txt, observations.txt and,
+// when the block has them, control.txt and gnss.txt. `description` goes into
+// the project file. Throws std::runtime_error.
+void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description);
+
+// Writes the true values: dir/truth_images.txt (id X0 Y0 Z0 omega phi kappa,
+// deg), dir/truth_points.txt (id X Y Z kind) and dir/truth_cameras.json.
+void WriteTruth(const std::string& dir, const adjust::Block& truth);
+
+}  // namespace uniat::io
+
+#endif  // UNIAT_IO_PROJECT_WRITER_H_

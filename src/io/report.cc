@@ -1,0 +1,250 @@
+#include "io/report.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/atomic_file.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+std::string AngleName(AngleUnit unit) {
+  return unit == AngleUnit::kDeg ? "deg" : unit == AngleUnit::kGon ? "gon" : "rad";
+}
+
+// ω φ κ (file unit) of an image's taking model, or false if it has no
+// quaternion.
+bool ImageAngles(const adjust::Image& image, AngleUnit unit, double* opk) {
+  const auto& F = image.chain.F();
+  const int qw = F.model->ParamIndex("qw");
+  if (qw < 0) return false;
+  models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
+  for (int i = 0; i < 3; ++i) opk[i] /= RadiansPer(unit);
+  return true;
+}
+
+double FParam(const adjust::Image& image, const char* name) {
+  const int i = image.chain.F().model->ParamIndex(name);
+  return i >= 0 ? image.chain.F().params[i] : std::nan("");
+}
+
+const char* KindName(adjust::PointKind kind) {
+  return kind == adjust::PointKind::kControl ? "control"
+         : kind == adjust::PointKind::kCheck ? "check"
+                                             : "tie";
+}
+
+}  // namespace
+
+nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
+                          const adjust::AdjustResult& r) {
+  using nlohmann::json;
+  const adjust::Block& block = project.block;
+  json images = json::array();
+  for (size_t j = 0; j < r.images.size(); ++j) {
+    images.push_back({{"id", r.images[j].id},
+                      {"observations", r.images[j].observations},
+                      {"rms", r.images[j].rms},
+                      {"rms_normalized", r.images[j].rms_normalized},
+                      {"flagged", r.images[j].flagged},
+                      {"segments", r.segments[j]}});
+  }
+  json cameras = json::array();
+  for (const auto& c : r.cameras) {
+    cameras.push_back({{"id", c.id}, {"images", c.images}, {"observations", c.observations}, {"rms", c.rms}});
+  }
+  json params = json::array();
+  for (const auto& p : r.camera_params) {
+    params.push_back({{"block", p.block}, {"name", p.name}, {"value", p.value}, {"sigma", p.sigma}, {"free", p.free}});
+  }
+  json flagged = json::array();
+  for (int k : r.flagged) {
+    const auto& o = block.observations[k];
+    flagged.push_back({{"image", block.images[o.image].id},
+                       {"point", block.points[o.point].id},
+                       {"vx", r.observations[k].v[0]},
+                       {"vy", r.observations[k].v[1]},
+                       {"normalized", r.observations[k].normalized.cwiseAbs().maxCoeff()}});
+  }
+  const auto& s = r.summary;
+  return json{
+      {"uniat_report", 1},
+      {"project", project.path},
+      {"residual", adjust::ToString(r.residual)},
+      {"robustify", adjust::ToString(r.loss)},
+      {"datum", r.datum},
+      {"sigma0", r.sigma0},
+      {"redundancy", r.redundancy},
+      {"observations", r.num_observations},
+      {"unknowns", r.num_unknowns},
+      {"iterations", static_cast<int>(s.iterations.size()) - 1},
+      {"initial_cost", s.initial_cost},
+      {"final_cost", s.final_cost},
+      {"termination", ceres::TerminationTypeToString(s.termination_type)},
+      {"usable", r.IsSolutionUsable()},
+      {"seconds", r.seconds},
+      {"rms_image_residual", r.rms_image_residual},
+      {"unit", block.cameras.empty() ? "" : block.cameras[0].unit},
+      {"check_points",
+       {{"count", r.check_points.count},
+        {"rmse_x", r.check_points.rmse_x},
+        {"rmse_y", r.check_points.rmse_y},
+        {"rmse_z", r.check_points.rmse_z}}},
+      {"images", images},
+      {"cameras", cameras},
+      {"parameters", params},
+      {"flagged", flagged},
+      {"flag_threshold", options.flag_threshold},
+      {"covariance", r.covariance_message},
+      {"table_builds", r.table_builds},
+      {"table_refreshes", r.table_refreshes},
+      {"solver",
+       {{"linear_solver", options.linear_solver},
+        {"preconditioner", options.preconditioner},
+        {"num_iterations", options.num_iterations},
+        {"num_threads", s.num_threads_used}}},
+  };
+}
+
+std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,
+                           const adjust::AdjustResult& r) {
+  const adjust::Block& block = project.block;
+  const std::string unit = block.cameras.empty() ? "" : block.cameras[0].unit;
+  std::ostringstream md;
+  md << std::setprecision(4);
+  md << "# uniat adjustment report\n\n";
+  md << "Project: `" << project.path << "`\n\n";
+  md << "## Summary\n\n";
+  md << "| | |\n|---|---|\n";
+  md << "| residual | " << adjust::ToString(r.residual) << " |\n";
+  md << "| robust loss | " << adjust::ToString(r.loss)
+     << (r.loss != adjust::LossKind::kNone ? " (scale " + std::to_string(options.loss_scale) + " σ)" : "")
+     << " |\n";
+  md << "| datum | " << r.datum << " |\n";
+  md << "| images / points / image observations | " << block.images.size() << " / "
+     << block.points.size() << " / " << block.observations.size() << " |\n";
+  md << "| observation equations / unknowns / redundancy | " << r.num_observations << " / "
+     << r.num_unknowns << " / " << r.redundancy << " |\n";
+  md << "| σ0 (a posteriori) | " << r.sigma0 << " |\n";
+  md << "| RMS image residual | " << r.rms_image_residual << " " << unit << " |\n";
+  md << "| initial → final cost (½Σr²) | " << r.summary.initial_cost << " → " << r.summary.final_cost << " |\n";
+  md << "| iterations | " << static_cast<int>(r.summary.iterations.size()) - 1 << " ("
+     << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
+  md << "| time | " << r.seconds << " s |\n";
+  md << "| precision | " << r.covariance_message << " |\n\n";
+
+  md << "## Check points\n\n";
+  if (r.check_points.count == 0) {
+    md << "No check points.\n\n";
+  } else {
+    md << "| count | RMSE X | RMSE Y | RMSE Z | max abs X | max abs Y | max abs Z |\n|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| " << r.check_points.count << " | " << r.check_points.rmse_x << " | " << r.check_points.rmse_y
+       << " | " << r.check_points.rmse_z << " | " << r.check_points.max_abs_x << " | "
+       << r.check_points.max_abs_y << " | " << r.check_points.max_abs_z << " |\n\n";
+  }
+
+  md << "## Images\n\n| image | observations | RMS (" << unit
+     << ") | RMS v/σ | flagged | segments | σX0 | σY0 | σZ0 | σω | σφ | σκ (" << AngleName(project.angle_unit)
+     << ") |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (size_t j = 0; j < r.images.size(); ++j) {
+    const auto& s = r.images[j];
+    const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
+    md << "| " << s.id << " | " << s.observations << " | " << s.rms << " | " << s.rms_normalized
+       << " | " << s.flagged << " | " << r.segments[j] << " | " << r.image_position_sigma[j][0] << " | "
+       << r.image_position_sigma[j][1] << " | " << r.image_position_sigma[j][2] << " | " << sr[0]
+       << " | " << sr[1] << " | " << sr[2] << " |\n";
+  }
+  md << "\n## Cameras\n\n| camera | images | observations | RMS (" << unit << ") |\n|---|---:|---:|---:|\n";
+  for (const auto& c : r.cameras) {
+    md << "| " << c.id << " | " << c.images << " | " << c.observations << " | " << c.rms << " |\n";
+  }
+  md << "\n### Camera and object-system parameters\n\n| block | parameter | value | σ | |\n|---|---|---:|---:|---|\n";
+  for (const auto& p : r.camera_params) {
+    md << "| " << p.block << " | " << p.name << " | " << std::setprecision(10) << p.value
+       << std::setprecision(4) << " | " << (p.free ? std::to_string(p.sigma) : "") << " | "
+       << (p.free ? "adjusted" : "fixed") << " |\n";
+  }
+  md << "\n## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";
+  if (r.flagged.empty()) {
+    md << "None.\n";
+  } else {
+    md << "| image | point | vx | vy | max |v/σ| |\n|---|---|---:|---:|---:|\n";
+    for (int k : r.flagged) {
+      const auto& o = block.observations[k];
+      md << "| " << block.images[o.image].id << " | " << block.points[o.point].id << " | "
+         << r.observations[k].v[0] << " | " << r.observations[k].v[1] << " | "
+         << r.observations[k].normalized.cwiseAbs().maxCoeff() << " |\n";
+    }
+  }
+  md << "\n## Solver\n\n```\n" << r.summary.FullReport() << "\n```\n";
+  return md.str();
+}
+
+void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
+                            const adjust::AdjustOptions& options,
+                            const adjust::AdjustResult& r) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw std::runtime_error(dir + ": cannot create the output folder");
+  const char* outputs[5] = {"report.md", "report.json", "images.txt", "points.txt", "residuals.txt"};
+  for (const char* name : outputs) {
+    const fs::path out = fs::path(dir) / name;
+    for (const std::string& input : project.input_files) {
+      if (fs::exists(out) && fs::exists(input) && fs::equivalent(out, input, ec)) {
+        throw std::runtime_error(out.string() + ": is an input of the project; choose another --out");
+      }
+    }
+  }
+  const adjust::Block& block = project.block;
+  const std::string angle = AngleName(project.angle_unit);
+
+  std::ostringstream images;
+  images << std::setprecision(12);
+  images << "# uniat adjusted orientations; angles in " << angle << "\n"
+         << "# id X0 Y0 Z0 omega phi kappa sigma_X0 sigma_Y0 sigma_Z0 sigma_omega sigma_phi sigma_kappa\n";
+  for (size_t j = 0; j < block.images.size(); ++j) {
+    const auto& image = block.images[j];
+    double opk[3] = {std::nan(""), std::nan(""), std::nan("")};
+    ImageAngles(image, project.angle_unit, opk);
+    const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
+    images << image.id << " " << FParam(image, "X0") << " " << FParam(image, "Y0") << " "
+           << FParam(image, "Z0") << " " << opk[0] << " " << opk[1] << " " << opk[2] << std::setprecision(6)
+           << " " << r.image_position_sigma[j][0] << " " << r.image_position_sigma[j][1] << " "
+           << r.image_position_sigma[j][2] << " " << sr[0] << " " << sr[1] << " " << sr[2]
+           << std::setprecision(12) << "\n";
+  }
+  std::ostringstream points;
+  points << std::setprecision(12);
+  points << "# uniat adjusted object points\n# id X Y Z sigma_X sigma_Y sigma_Z kind\n";
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    const auto& p = block.points[i];
+    points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << std::setprecision(6)
+           << " " << r.point_sigma[i][0] << " " << r.point_sigma[i][1] << " " << r.point_sigma[i][2]
+           << " " << KindName(p.kind) << std::setprecision(12) << "\n";
+  }
+  std::ostringstream residuals;
+  residuals << std::setprecision(6);
+  residuals << "# uniat image residuals v = observed - adjusted (observed units)\n"
+            << "# image point vx vy normalised flag   (normalised = max |v/sigma|)\n";
+  for (size_t k = 0; k < block.observations.size(); ++k) {
+    const auto& o = block.observations[k];
+    const auto& res = r.observations[k];
+    if (!res.valid) continue;
+    residuals << block.images[o.image].id << " " << block.points[o.point].id << " " << res.v[0] << " "
+              << res.v[1] << " " << res.normalized.cwiseAbs().maxCoeff() << " " << (res.flagged ? 1 : 0)
+              << "\n";
+  }
+  WriteFileAtomically((fs::path(dir) / "images.txt").string(), images.str());
+  WriteFileAtomically((fs::path(dir) / "points.txt").string(), points.str());
+  WriteFileAtomically((fs::path(dir) / "residuals.txt").string(), residuals.str());
+  WriteFileAtomically((fs::path(dir) / "report.md").string(), ReportMarkdown(project, options, r));
+  WriteFileAtomically((fs::path(dir) / "report.json").string(),
+                      ReportJson(project, options, r).dump(1) + "\n");
+}
+
+}  // namespace uniat::io

@@ -1,0 +1,40 @@
+// The adjustment's outputs, each written atomically into the output folder:
+//
+//   report.md      for a person: summary, per-image and per-camera
+//                  statistics, check points, flagged observations, solver
+//   report.json    for programs: sigma0, iterations, initial_cost,
+//                  final_cost (½Σr² of the whitened residuals, as Ceres
+//                  reports them), rms_image_residual, check_points
+//                  {count, rmse_x, rmse_y, rmse_z}, images [{id,
+//                  observations, rms}], ...
+//   images.txt     id X0 Y0 Z0 omega phi kappa σX0 σY0 σZ0 σω σφ σκ
+//                  (angles in the project's unit)
+//   points.txt     id X Y Z σX σY σZ
+//   residuals.txt  image point vx vy normalised flag
+
+#ifndef UNIAT_IO_REPORT_H_
+#define UNIAT_IO_REPORT_H_
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "adjust/adjustment.h"
+#include "io/project.h"
+
+namespace uniat::io {
+
+nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
+                          const adjust::AdjustResult& result);
+std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,
+                           const adjust::AdjustResult& result);
+
+// Creates `dir` if needed and writes all outputs; refuses to write over the
+// project's own input files. Throws std::runtime_error.
+void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
+                            const adjust::AdjustOptions& options,
+                            const adjust::AdjustResult& result);
+
+}  // namespace uniat::io
+
+#endif  // UNIAT_IO_REPORT_H_
