@@ -5,7 +5,8 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
 UNIAT := $(BUILD)/apps/uniat
-DEMO := data/synthetic/frame-demo/project.json
+DEMO := data/synthetic/frame-block/project.json
+COMPARE_DEMO := data/synthetic/frame-demo/project.json
 
 .PHONY: all deps configure build test demo bench clean
 
@@ -26,7 +27,8 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 demo: build
-	$(UNIAT) compare $(DEMO)
+	$(UNIAT) compare $(COMPARE_DEMO)
+	$(UNIAT) adjust $(DEMO) --out=$(BUILD)/demo
 
 bench: build
 	@mkdir -p $(BUILD)/bench

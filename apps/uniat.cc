@@ -24,6 +24,7 @@
 #include "adjust/compare.h"
 #include "adjust/simulate.h"
 #include "io/atomic_file.h"
+#include "io/bal.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
@@ -48,6 +49,8 @@ DEFINE_double(robust_scale, 3.0, "adjust: robust loss scale in units of sigma.")
 DEFINE_double(flag_threshold, 3.0, "adjust: flag observations with |v/sigma| above this.");
 DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covariance).");
 DEFINE_int32(seed, 1, "simulate: random seed.");
+DEFINE_string(input_format, "project", "adjust, convert: project or bal.");
+DEFINE_string(output_format, "project", "convert: project or bal.");
 
 namespace {
 
@@ -63,11 +66,14 @@ constexpr const char* kUsage =
     "      exits 1 if any image exceeds the table tolerance\n"
     "  uniat models\n"
     "      the registered models and their parameters\n"
-    "  uniat adjust PROJECT --out=DIR [--residual=universal|rigorous] [--linear_solver=...]\n"
+    "  uniat adjust PROJECT --out=DIR [--input_format=project|bal] [--residual=universal|rigorous]\n"
+    "               [--linear_solver=...]\n"
     "               [--preconditioner=...] [--num_iterations=N] [--num_threads=N]\n"
     "               [--robustify=none|huber|cauchy] [--robust_scale=S] [--flag_threshold=T]\n"
     "      block adjustment; writes DIR/report.md, report.json, images.txt, points.txt,\n"
     "      residuals.txt\n"
+    "  uniat convert INPUT --input_format=project|bal --output_format=project|bal --out=PATH\n"
+    "      between uniat projects and BAL problems\n"
     "  uniat simulate frame-block --out=DIR [--seed=N]\n"
     "      a synthetic block with its truth\n"
     "\n"
@@ -190,9 +196,32 @@ int RunCompare(const std::string& project_path) {
 
 bool IsSet(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; }
 
+uniat::io::Project ReadInput(const std::string& path) {
+  if (FLAGS_input_format == "bal") return uniat::io::ReadBal(path);
+  if (FLAGS_input_format != "project") {
+    throw std::invalid_argument("--input_format must be project or bal, not '" + FLAGS_input_format + "'");
+  }
+  return uniat::io::ReadProject(path);
+}
+
+int RunConvert(const std::string& input) {
+  if (FLAGS_out.empty()) return Fail("convert: --out is required (a folder for project, a file for bal)");
+  const uniat::io::Project project = ReadInput(input);
+  for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
+  if (FLAGS_output_format == "bal") {
+    uniat::io::WriteBal(FLAGS_out, project.block);
+  } else if (FLAGS_output_format == "project") {
+    uniat::io::WriteProject(FLAGS_out, project.block, "converted from " + input);
+  } else {
+    return Fail("convert: --output_format must be project or bal");
+  }
+  std::cout << "wrote " << FLAGS_out << "\n";
+  return EXIT_SUCCESS;
+}
+
 int RunAdjust(const std::string& project_path) {
   if (FLAGS_out.empty()) return Fail("adjust: --out=DIR is required");
-  uniat::io::Project project = uniat::io::ReadProject(project_path);
+  uniat::io::Project project = ReadInput(project_path);
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
   uniat::adjust::AdjustOptions options = project.adjust_options;
   if (IsSet("residual") && !uniat::adjust::ParseResidualKind(FLAGS_residual, &options.residual)) {
@@ -279,8 +308,9 @@ int main(int argc, char** argv) {
       return EXIT_SUCCESS;
     }
     if (command != "project" && command != "compare" && command != "adjust" &&
-        command != "simulate") {
-      return Fail("unknown command '" + command + "' (project, compare, adjust, simulate, models)");
+        command != "simulate" && command != "convert") {
+      return Fail("unknown command '" + command +
+                  "' (project, compare, adjust, simulate, convert, models)");
     }
     if (argc != 3) {
       return Fail(command + (command == "simulate" ? ": expected exactly one block kind (frame-block)"
@@ -289,6 +319,7 @@ int main(int argc, char** argv) {
     if (command == "project") return RunProject(argv[2]);
     if (command == "adjust") return RunAdjust(argv[2]);
     if (command == "simulate") return RunSimulate(argv[2]);
+    if (command == "convert") return RunConvert(argv[2]);
     return RunCompare(argv[2]);
   } catch (const std::exception& e) {
     return Fail(e.what());

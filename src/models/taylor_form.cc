@@ -31,6 +31,7 @@ bool TaylorSegment::Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
     segment->xi_quad.setZero();
     segment->has_xi_quad = false;
   }
+  segment->exact = chain.IsAffineU() && !segment->has_R && !segment->has_xi_quad;
   return true;
 }
 
@@ -60,7 +61,7 @@ bool TaylorSegment::EvaluateWithJacobian(const Eigen::Vector3d& Xbar, Eigen::Vec
     dxi_X += QdX.transpose();
   }
   const double denominator = xi0 + dxi;
-  if (!(denominator / xi0 > kMinDenominatorRatio)) return false;
+  if (!Admissible(denominator)) return false;
   const double s = xi0 / denominator;  // ξ0/(ξ0 + dξ)
   *xp = xp0 + s * q;
   // ∂(s q)/∂X̄ = s q_X − (s/(ξ0 + dξ)) q ⊗ ∂dξ/∂X̄

@@ -38,6 +38,10 @@ struct TaylorSegment {
   // False for a hole: a box where the chain is undefined
   // at every sample (e.g. behind an oblique camera); Evaluate refuses it.
   bool valid = true;
+  // True when the form is exact for every X̄ (affine U, no second-order
+  // term, the rigid solution): it then holds even behind the camera, where
+  // ξ changes sign, and only ξ0 + dξ = 0 is refused.
+  bool exact = false;
 
   // The segment of `chain` at X̄0 (F∘U and its second derivatives there).
   static bool Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0, TaylorSegment* segment);
@@ -46,7 +50,8 @@ struct TaylorSegment {
   // at the horizon and the form refuses it.
   static constexpr double kMinDenominatorRatio = 0.05;
 
-  // x' at X̄. False near the horizon (ξ0 + dξ nearly zero or of the other sign).
+  // x' at X̄. False near the horizon (ξ0 + dξ nearly zero or of the other
+  // sign), unless the form is exact.
   bool Evaluate(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const {
     if (!valid) return false;
     const Eigen::Vector3d dX = Xbar - Xbar0;
@@ -62,9 +67,13 @@ struct TaylorSegment {
     double dxi = xi_lin.dot(dX);
     if (has_xi_quad) dxi += 0.5 * dX.dot(xi_quad * dX);
     const double denominator = xi0 + dxi;
-    if (!(denominator / xi0 > kMinDenominatorRatio)) return false;
+    if (!Admissible(denominator)) return false;
     *xp = xp0 + (xi0 / denominator) * q;
     return true;
+  }
+
+  bool Admissible(double denominator) const {
+    return exact ? denominator != 0.0 : denominator / xi0 > kMinDenominatorRatio;
   }
 
   // x' and its Jacobian ∂x'/∂X̄ (2×3, row-major into J) at X̄.
