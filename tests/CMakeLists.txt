@@ -1,0 +1,188 @@
+# GoogleTest programs, one per source file they test (../shared/STYLE.md):
+#   uniat_add_test(models frame_model_test)  ->  tests/models/frame_model_test.cc,
+# built as build/tests/models/frame_model_test, linked to GTest::gtest_main,
+# uniat_<layer> and nlohmann_json (test_util.h reads the vector files) plus any
+# further libraries given, its tests registered with ctest as
+# "<layer>.<Suite>.<Test>" so that `ctest -R models` selects a layer. Data files
+# are found through UNIAT_TEST_DATA_DIR (tests/data), not the working directory.
+
+include(GoogleTest)
+
+function(uniat_add_test layer name)
+  set(target "${layer}_${name}")
+  add_executable(${target} "${layer}/${name}.cc")
+  set_target_properties(${target} PROPERTIES
+    OUTPUT_NAME "${name}"
+    RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/${layer}")
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(${target} PRIVATE
+    UNIAT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(${target} PRIVATE
+    GTest::gtest_main uniat_${layer} nlohmann_json::nlohmann_json ${ARGN})
+  gtest_discover_tests(${target}
+    TEST_PREFIX "${layer}."
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# --- models
+uniat_add_test(models rotation_test)
+uniat_add_test(models frame_model_test)
+uniat_add_test(models identity_transform_test)
+uniat_add_test(models helmert_transform_test)
+uniat_add_test(models curvature_refraction_transform_test)
+uniat_add_test(models affine_correction_test)
+uniat_add_test(models brown_correction_test)
+uniat_add_test(models generated_model_test)
+uniat_add_test(models chain_test)
+uniat_add_test(models taylor_form_test)
+uniat_add_test(models segment_table_test)
+uniat_add_test(models registry_test)
+
+# --- io
+# The io and adjust tests read the demo block (data/synthetic/frame-demo)
+# through UNIAT_SOURCE_DIR (io_test_util.h).
+foreach(name text_table_test json_document_test project_test atomic_file_test)
+  uniat_add_test(io ${name})
+  target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# --- adjust
+# uniat_io reads the demo block the adjust tests run on.
+foreach(name block_test compare_test universal_residual_test)
+  uniat_add_test(adjust ${name} uniat_io)
+  target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# --- cli
+# The real `uniat` binary through CTest. uniat_cli_test(<name> CHECKS <check>=<value>...
+# ARGS <uniat arguments>...) runs cli/run_cli.cmake, which checks the exit code,
+# stdout, stderr and files (see its header); tests are named "cli.<name>".
+set(UNIAT_CLI_DEMO "${PROJECT_SOURCE_DIR}/data/synthetic/frame-demo/project.json")
+set(UNIAT_CLI_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data/cli")
+set(UNIAT_CLI_OUT "${CMAKE_CURRENT_BINARY_DIR}/cli")
+file(MAKE_DIRECTORY "${UNIAT_CLI_OUT}")
+
+function(uniat_cli_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "CHECKS;ARGS")
+  set(defines "")
+  foreach(check IN LISTS T_CHECKS)
+    list(APPEND defines "-D${check}")
+  endforeach()
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} ${defines} -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake"
+            -- $<TARGET_FILE:uniat> ${T_ARGS}
+    WORKING_DIRECTORY "${UNIAT_CLI_OUT}")
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 60)
+endfunction()
+
+# The demo block: every image within tolerance (PASS_REGULAR_EXPRESSION alone
+# ignores the exit code, so a failing image must not print its verdict either).
+add_test(NAME cli.compare_demo COMMAND uniat compare "${UNIAT_CLI_DEMO}")
+set_tests_properties(cli.compare_demo PROPERTIES TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "18 image\\(s\\), [0-9]+ segment\\(s\\); worst [0-9.e-]+ of the tolerance; all within tolerance"
+  FAIL_REGULAR_EXPRESSION "ABOVE TOLERANCE|not ok")
+
+uniat_cli_test(compare_json
+  CHECKS EXPECT_EXIT=0
+         "STDOUT_REGEX_1=^\\| image \\| segments \\| points \\| grid \\|"
+         "STDOUT_REGEX_2=\\| 306 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.e-]+ \\| [0-9.e-]+ \\| 0.001 \\| px \\| ok \\|"
+         "STDOUT_REGEX_3=all within tolerance"
+         STDERR_EMPTY=ON
+         "REMOVE=${UNIAT_CLI_OUT}/compare.json"
+         "JSON_FILE=${UNIAT_CLI_OUT}/compare.json" JSON_IMAGES=18 JSON_OK=ON
+         "ABSENT_GLOB=${UNIAT_CLI_OUT}/compare.json.tmp*"
+  ARGS compare "${UNIAT_CLI_DEMO}" "--json=${UNIAT_CLI_OUT}/compare.json")
+uniat_cli_test(compare_json_into_missing_directory
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/no_such_dir/compare.json: cannot write \\(No such file or directory\\)"
+         "ABSENT=${UNIAT_CLI_OUT}/no_such_dir"
+  ARGS compare "${UNIAT_CLI_DEMO}" "--json=${UNIAT_CLI_OUT}/no_such_dir/compare.json")
+uniat_cli_test(compare_grid_too_small
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON "STDERR_REGEX_1=^uniat: compare: --grid must be >= 2"
+  ARGS compare "${UNIAT_CLI_DEMO}" --grid=1)
+uniat_cli_test(compare_two_projects
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: compare: expected exactly one PROJECT file"
+  ARGS compare "${UNIAT_CLI_DEMO}" "${UNIAT_CLI_DEMO}")
+
+# `uniat project`: one line "id x y" per point, in the file's order. The
+# universal values are within the table tolerance (1e-3 px) of the rigorous
+# ones, P005 rigorous = 2829.58059118 2015.12298895 px.
+set(UNIAT_CLI_LINE "^P[0-9]+ -?[0-9][0-9.e+-]* -?[0-9][0-9.e+-]*$")
+uniat_cli_test(project_image
+  CHECKS EXPECT_EXIT=0 STDOUT_LINES=5 "STDOUT_LINE_REGEX=${UNIAT_CLI_LINE}"
+         "STDOUT_REGEX_1=^P005 2829\\.5[78][0-9]* 2015\\.12[0-9]*\n"
+         "STDOUT_REGEX_2=^P005 [^\n]*\nP020 [^\n]*\nP078 [^\n]*\nP110 [^\n]*\nP128 [^\n]*\n$"
+         "STDERR_REGEX_1=^image 101: [0-9]+ segment\\(s\\), max sampled error [0-9.e-]+ px\n$"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points.txt")
+uniat_cli_test(project_image_rigorous
+  CHECKS EXPECT_EXIT=0 STDOUT_LINES=5 "STDOUT_LINE_REGEX=${UNIAT_CLI_LINE}"
+         "STDOUT_REGEX_1=^P005 2829\\.58059118 2015\\.12298895\n"
+         STDERR_EMPTY=ON
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points.txt" --rigorous)
+uniat_cli_test(project_unprojectable_point
+  CHECKS EXPECT_EXIT=3 STDOUT_LINES=1 "STDOUT_REGEX_1=^P005 "
+         "STDERR_REGEX_1=uniat: point P999 does not project into image 101\n"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points_unprojectable.txt")
+
+uniat_cli_test(models
+  CHECKS EXPECT_EXIT=0
+         "STDOUT_REGEX_1=\nF frame: frame central perspective"
+         "STDOUT_REGEX_2=\nG brown: Brown radial"
+         "STDOUT_REGEX_3=\nU helmert: "
+         "STDOUT_REGEX_4=\n  F frame c \\[iu\\] default 1 fixed"
+  ARGS models)
+uniat_cli_test(help
+  CHECKS EXPECT_EXIT=0 "STDOUT_REGEX_1=usage:.*uniat project PROJECT --image=ID --points=FILE"
+  ARGS help)
+
+# Bad inputs: a non-zero exit and one line on stderr that says what and where.
+uniat_cli_test(no_arguments
+  CHECKS EXPECT_EXIT=1 "STDERR_REGEX_1=usage:" STDOUT_LINES=0)
+uniat_cli_test(junk_flag
+  CHECKS EXPECT_EXIT=nonzero STDERR_ONE_LINE=ON "STDERR_REGEX_1=unknown command line flag 'junk'"
+  ARGS --junk)
+uniat_cli_test(unknown_command
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: unknown command 'frobnicate' \\(project, compare, [^)]*models\\)"
+  ARGS frobnicate "${UNIAT_CLI_DEMO}")
+uniat_cli_test(missing_project_file
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/does_not_exist.json: cannot open the file"
+  ARGS compare "${UNIAT_CLI_OUT}/does_not_exist.json")
+uniat_cli_test(malformed_json
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/malformed.json:5: malformed JSON: [^\n]*expected '}'"
+  ARGS compare "${UNIAT_CLI_DATA}/malformed.json")
+uniat_cli_test(unknown_parameter
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_param.json:8: model 'frame' has no parameter 'focal'"
+  ARGS compare "${UNIAT_CLI_DATA}/bad_param.json")
+uniat_cli_test(number_overflow_in_json
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/overflow.json:7: "
+  ARGS compare "${UNIAT_CLI_DATA}/overflow.json")
+uniat_cli_test(unknown_image
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "STDERR_REGEX_1=^uniat: project: no image '999' in [^\n]*/frame-demo/project.json"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=999 "--points=${UNIAT_CLI_DATA}/points.txt")
+uniat_cli_test(project_without_image
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON "STDERR_REGEX_1=^uniat: project: --image=ID is required"
+  ARGS project "${UNIAT_CLI_DEMO}" "--points=${UNIAT_CLI_DATA}/points.txt")
+uniat_cli_test(points_with_nan
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "STDERR_REGEX_1=^uniat: [^\n]*/points_nan.txt:3: column 'Y': 'nan' is not finite"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points_nan.txt")
+uniat_cli_test(points_short_row
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "STDERR_REGEX_1=^uniat: [^\n]*/points_short.txt:4: expected 'id X Y Z', got 3 field\\(s\\)"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points_short.txt")
+uniat_cli_test(points_duplicate_id
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/points_duplicate.txt:3: duplicate point id 'P005'"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points_duplicate.txt")
+uniat_cli_test(points_file_missing
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/no_points.txt: cannot open the file"
+  ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_OUT}/no_points.txt")

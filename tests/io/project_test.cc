@@ -1,0 +1,632 @@
+// io/project.h: the project file. Valid projects become the block they
+// describe; every bad input is a ReadError naming the file and the line of
+// the offending value ("p.json:14: ...").
+//
+// The fixture kBase is edited by exact text replacement (Edit) and expected
+// lines are located with LineContaining on a marker of the edited text, so
+// the tests do not depend on counted line numbers.
+
+#include "io/project.h"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/read_error.h"
+#include "io_test_util.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+using uniat::testing::LineContaining;
+using uniat::testing::ReadErrorAt;
+using uniat::testing::ScopedTempDir;
+using uniat::testing::WriteTextFile;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+const char* const kPath = "proj/p.json";
+
+const char* const kBase = R"({
+  "uniat_project": 1,
+  "angle_unit": "deg",
+  "height_range": [0, 100],
+  "cameras": [
+    {"id": "cam",
+     "model": "frame",
+     "unit": "mm",
+     "extent": [-50, -50,
+                50, 50],
+     "params": {
+       "c": 100.0,
+       "xp_H": 0.1,
+       "yp_H": -0.2
+     },
+     "corrections": [
+       {"model": "brown",
+        "params": {"k1": 1e-5, "p1": 2e-6}}
+     ]}
+  ],
+  "images": [
+    {"id": "1",
+     "camera": "cam",
+     "params": {"X0": 10, "Y0": 20, "Z0": 1000,
+                "omega": 1, "phi": -2, "kappa": 30}},
+    {"id": "2",
+     "camera": "cam",
+     "params": {"X0": 500, "Y0": 20, "Z0": 1000,
+                "omega": 0, "phi": 0, "kappa": 0}}
+  ]
+}
+)";
+
+// `text` with the one occurrence of `from` replaced by `to`.
+std::string Edit(const std::string& text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "fixture lacks: " << from;
+  EXPECT_EQ(text.find(from, at + 1), std::string::npos) << "fixture has twice: " << from;
+  if (at == std::string::npos) return text;
+  std::string out = text;
+  out.replace(at, from.size(), to);
+  return out;
+}
+
+double Param(const models::Model& model, const std::vector<double>& params,
+             const std::string& name) {
+  const int i = model.ParamIndex(name);
+  EXPECT_GE(i, 0) << name;
+  return i >= 0 ? params[i] : std::nan("");
+}
+double FParam(const adjust::Image& image, const std::string& name) {
+  return Param(*image.chain.F().model, image.chain.F().params, name);
+}
+double GParam(const adjust::Image& image, int g, const std::string& name) {
+  return Param(*image.chain.G()[g].model, image.chain.G()[g].params, name);
+}
+Eigen::Vector4d Quaternion(const adjust::Image& image) {
+  return Eigen::Vector4d(FParam(image, "qw"), FParam(image, "qx"), FParam(image, "qy"),
+                         FParam(image, "qz"));
+}
+Eigen::Vector4d QuaternionOfOpk(double omega, double phi, double kappa) {
+  Eigen::Vector4d q;
+  models::QuaternionFromOmegaPhiKappa(omega, phi, kappa, q.data());
+  return q;
+}
+
+// Expects ParseProject(text) to fail at the line of `marker` in `text`.
+::testing::AssertionResult FailsAt(const std::string& text, const std::string& marker,
+                                   const std::string& message_part) {
+  const int line = LineContaining(text, marker);
+  if (line == 0) return ::testing::AssertionFailure() << "marker not in text: " << marker;
+  return ReadErrorAt([&] { ParseProject(text, kPath); }, kPath, line, message_part);
+}
+// ... at a given line (1: the root object, for what is missing from it).
+::testing::AssertionResult FailsAtLine(const std::string& text, int line,
+                                       const std::string& message_part) {
+  return ReadErrorAt([&] { ParseProject(text, kPath); }, kPath, line, message_part);
+}
+
+// ---------------------------------------------------------------------------
+// Valid projects.
+
+TEST(ParseProject, InlineProjectBecomesTheBlock) {
+  const Project p = ParseProject(kBase, kPath);
+  EXPECT_EQ(p.path, kPath);
+  EXPECT_EQ(p.angle_unit, AngleUnit::kDeg);
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.cameras.size(), 1u);
+  EXPECT_EQ(b.cameras[0].id, "cam");
+  EXPECT_EQ(b.cameras[0].unit, "mm");
+  EXPECT_EQ(b.cameras[0].extent, Eigen::Vector4d(-50, -50, 50, 50));
+  ASSERT_EQ(b.images.size(), 2u);
+  EXPECT_EQ(b.images[0].id, "1");
+  EXPECT_EQ(b.images[1].id, "2");
+  EXPECT_EQ(b.FindImage("2"), 1);
+  EXPECT_EQ(b.FindImage("3"), -1);
+  const adjust::Image& im = b.images[0];
+  EXPECT_EQ(im.camera, 0);
+  EXPECT_TRUE(im.chain.U().empty());  // no object_system: x = X̄
+  EXPECT_EQ(im.chain.F().model->name(), "frame");
+  EXPECT_EQ(FParam(im, "X0"), 10.0);
+  EXPECT_EQ(FParam(im, "Y0"), 20.0);
+  EXPECT_EQ(FParam(im, "Z0"), 1000.0);
+  EXPECT_EQ(FParam(im, "c"), 100.0);  // camera-level
+  EXPECT_EQ(FParam(im, "xp_H"), 0.1);
+  EXPECT_EQ(FParam(im, "yp_H"), -0.2);
+  // ω φ κ in deg -> the unit quaternion; rounding of the deg->rad product only.
+  EXPECT_LT((Quaternion(im) - QuaternionOfOpk(1 * kDeg, -2 * kDeg, 30 * kDeg)).norm(), 1e-15);
+  EXPECT_LT((Quaternion(b.images[1]) - Eigen::Vector4d(1, 0, 0, 0)).norm(), 1e-15);
+  ASSERT_EQ(im.chain.G().size(), 1u);
+  EXPECT_EQ(im.chain.G()[0].model->name(), "brown");
+  EXPECT_EQ(GParam(im, 0, "k1"), 1e-5);
+  EXPECT_EQ(GParam(im, 0, "p1"), 2e-6);
+  EXPECT_EQ(GParam(im, 0, "k2"), 0.0);  // default
+  EXPECT_TRUE(b.points.empty());
+  EXPECT_EQ(b.height_min, 0.0);
+  EXPECT_EQ(b.height_max, 100.0);
+  EXPECT_EQ(b.table_options.tolerance, 0.0);  // the unit's default ...
+  EXPECT_EQ(b.ToleranceFor(im), 1e-4);        // ... 1e-4 mm
+}
+
+TEST(ParseProject, RotationInDegGonAndRadGivesTheSameQuaternion) {
+  const double omega_deg = 1.25, phi_deg = -2.5, kappa_deg = 137.0;
+  auto project = [&](const std::string& unit, double factor) {
+    std::string t = Edit(kBase, "\"angle_unit\": \"deg\"", "\"angle_unit\": \"" + unit + "\"");
+    char opk[200];
+    std::snprintf(opk, sizeof(opk), "\"omega\": %.17g, \"phi\": %.17g, \"kappa\": %.17g",
+                  omega_deg * factor, phi_deg * factor, kappa_deg * factor);
+    t = Edit(t, "\"omega\": 1, \"phi\": -2, \"kappa\": 30", opk);
+    return ParseProject(t, kPath);
+  };
+  const Project deg = project("deg", 1.0);
+  const Project gon = project("gon", 200.0 / 180.0);
+  const Project rad = project("rad", kDeg);
+  EXPECT_EQ(gon.angle_unit, AngleUnit::kGon);
+  EXPECT_EQ(rad.angle_unit, AngleUnit::kRad);
+  const Eigen::Vector4d expected =
+      QuaternionOfOpk(omega_deg * kDeg, phi_deg * kDeg, kappa_deg * kDeg);
+  // Unit conversions differ by a few ulps of the angle: 1e-15 on unit quaternions.
+  EXPECT_LT((Quaternion(deg.block.images[0]) - expected).norm(), 1e-15);
+  EXPECT_LT((Quaternion(gon.block.images[0]) - expected).norm(), 1e-15);
+  EXPECT_LT((Quaternion(rad.block.images[0]) - expected).norm(), 1e-15);
+  // Lengths are not angles: X0 is read as given whatever the angle unit.
+  EXPECT_EQ(FParam(gon.block.images[0], "X0"), 10.0);
+  EXPECT_EQ(FParam(rad.block.images[0], "c"), 100.0);
+}
+
+TEST(AngleUnit, RadiansPerUnitAndParsing) {
+  EXPECT_EQ(RadiansPer(AngleUnit::kRad), 1.0);
+  EXPECT_NEAR(RadiansPer(AngleUnit::kDeg) * 180.0, kPi, 1e-15);
+  EXPECT_NEAR(RadiansPer(AngleUnit::kGon) * 200.0, kPi, 1e-15);
+  AngleUnit u = AngleUnit::kRad;
+  EXPECT_TRUE(ParseAngleUnit("gon", &u));
+  EXPECT_EQ(u, AngleUnit::kGon);
+  EXPECT_TRUE(ParseAngleUnit("deg", &u));
+  EXPECT_EQ(u, AngleUnit::kDeg);
+  EXPECT_TRUE(ParseAngleUnit("rad", &u));
+  EXPECT_EQ(u, AngleUnit::kRad);
+  EXPECT_FALSE(ParseAngleUnit("grad", &u));
+  EXPECT_FALSE(ParseAngleUnit("DEG", &u));
+  EXPECT_FALSE(ParseAngleUnit("", &u));
+  EXPECT_EQ(u, AngleUnit::kRad);  // unchanged on failure
+}
+
+TEST(ParseProject, QuaternionGivenDirectlyIsNormalised) {
+  const std::string t = Edit(kBase, "\"omega\": 1, \"phi\": -2, \"kappa\": 30",
+                             "\"qw\": 2, \"qx\": 0, \"qy\": 0, \"qz\": 2");
+  const Project p = ParseProject(t, kPath);
+  const double s = std::sqrt(0.5);
+  EXPECT_LT((Quaternion(p.block.images[0]) - Eigen::Vector4d(s, 0, 0, s)).norm(), 1e-15);
+}
+
+TEST(ParseProject, CameraLevelParametersAndImageOverrides) {
+  // The camera gives a rotation and Z0; image 2 overrides c and the
+  // rotation, image 1 takes the camera's.
+  std::string t = Edit(kBase, "\"c\": 100.0,",
+                       "\"c\": 100.0, \"Z0\": 777, \"omega\": 0.5, \"phi\": 0.25, \"kappa\": 90,");
+  t = Edit(t,
+           "\"params\": {\"X0\": 10, \"Y0\": 20, \"Z0\": 1000,\n"
+           "                \"omega\": 1, \"phi\": -2, \"kappa\": 30}",
+           "\"params\": {\"X0\": 10, \"Y0\": 20}");
+  t = Edit(t, "\"omega\": 0, \"phi\": 0, \"kappa\": 0}",
+           "\"omega\": 0, \"phi\": 0, \"kappa\": 0, \"c\": 90}");
+  const Project p = ParseProject(t, kPath);
+  const adjust::Image& a = p.block.images[0];
+  const adjust::Image& b = p.block.images[1];
+  EXPECT_EQ(FParam(a, "Z0"), 777.0);
+  EXPECT_EQ(FParam(b, "Z0"), 1000.0);
+  EXPECT_EQ(FParam(a, "c"), 100.0);
+  EXPECT_EQ(FParam(b, "c"), 90.0);
+  EXPECT_LT((Quaternion(a) - QuaternionOfOpk(0.5 * kDeg, 0.25 * kDeg, 90 * kDeg)).norm(), 1e-15);
+  EXPECT_LT((Quaternion(b) - Eigen::Vector4d(1, 0, 0, 0)).norm(), 1e-15);
+}
+
+TEST(ParseProject, ImageQuaternionReplacesACameraLevelOmegaPhiKappa) {
+  // "Image rotation replaces a camera-level one entirely" (project.cc): this
+  // must hold for an image rotation given as a quaternion too.
+  std::string t = Edit(kBase, "\"c\": 100.0,",
+                       "\"c\": 100.0, \"omega\": 0.5, \"phi\": 0.25, \"kappa\": 90,");
+  t = Edit(t, "\"omega\": 1, \"phi\": -2, \"kappa\": 30",
+           "\"qw\": 1, \"qx\": 0, \"qy\": 0, \"qz\": 0");
+  Project p;
+  ASSERT_NO_THROW(p = ParseProject(t, kPath));
+  EXPECT_LT((Quaternion(p.block.images[0]) - Eigen::Vector4d(1, 0, 0, 0)).norm(), 1e-15);
+}
+
+TEST(ParseProject, BrownCentreTakesTheCamerasPrincipalPointUnlessGiven) {
+  {
+    const Project p = ParseProject(kBase, kPath);
+    EXPECT_EQ(GParam(p.block.images[0], 0, "xp_H"), 0.1);
+    EXPECT_EQ(GParam(p.block.images[0], 0, "yp_H"), -0.2);
+  }
+  {  // Brown's own value wins.
+    const Project p = ParseProject(
+        Edit(kBase, "{\"k1\": 1e-5,", "{\"xp_H\": 0.5, \"k1\": 1e-5,"), kPath);
+    EXPECT_EQ(GParam(p.block.images[0], 0, "xp_H"), 0.5);
+    EXPECT_EQ(GParam(p.block.images[0], 0, "yp_H"), -0.2);  // still the camera's
+    EXPECT_EQ(FParam(p.block.images[0], "xp_H"), 0.1);     // F keeps its own
+  }
+  {  // An image-level principal point reaches that image's Brown centre.
+    const Project p = ParseProject(
+        Edit(kBase, "\"Z0\": 1000,\n                \"omega\": 1,",
+             "\"Z0\": 1000, \"yp_H\": 0.3,\n                \"omega\": 1,"),
+        kPath);
+    EXPECT_EQ(GParam(p.block.images[0], 0, "yp_H"), 0.3);
+    EXPECT_EQ(GParam(p.block.images[1], 0, "yp_H"), -0.2);
+  }
+}
+
+TEST(ParseProject, DefaultsModelFrameAndUnitPx) {
+  std::string t = Edit(kBase, "     \"model\": \"frame\",\n", "");
+  t = Edit(t, "     \"unit\": \"mm\",\n", "");
+  const Project p = ParseProject(t, kPath);
+  EXPECT_EQ(p.block.images[0].chain.F().model->name(), "frame");
+  EXPECT_EQ(p.block.cameras[0].unit, "px");
+  EXPECT_EQ(p.block.ToleranceFor(p.block.images[0]), 1e-3);  // px default
+}
+
+TEST(ParseProject, ObjectSystemAsOneTransformOrAList) {
+  {
+    const Project p = ParseProject(
+        Edit(kBase, "  \"height_range\"",
+             "  \"object_system\": {\"model\": \"helmert\",\n"
+             "     \"params\": {\"xT\": 5, \"m\": 1.5, \"Omega\": 90, \"Kappa\": -45}},\n"
+             "  \"height_range\""),
+        kPath);
+    const auto& U = p.block.images[1].chain.U();
+    ASSERT_EQ(U.size(), 1u);
+    EXPECT_EQ(U[0].model->name(), "helmert");
+    EXPECT_EQ(Param(*U[0].model, U[0].params, "xT"), 5.0);
+    EXPECT_EQ(Param(*U[0].model, U[0].params, "m"), 1.5);
+    EXPECT_EQ(Param(*U[0].model, U[0].params, "zT"), 0.0);
+    // Omega's unit is rad, so it is read in the file's angle unit (deg).
+    EXPECT_NEAR(Param(*U[0].model, U[0].params, "Omega"), kPi / 2, 1e-15);
+    EXPECT_NEAR(Param(*U[0].model, U[0].params, "Kappa"), -kPi / 4, 1e-15);
+  }
+  {
+    const Project p = ParseProject(
+        Edit(kBase, "  \"height_range\"",
+             "  \"object_system\": [\n"
+             "    {\"model\": \"identity\"},\n"
+             "    {\"model\": \"curvature-refraction\",\n"
+             "     \"params\": {\"xA\": 100, \"yA\": 200, \"R\": 6.4e6, \"k\": 1.3e-5}}],\n"
+             "  \"height_range\""),
+        kPath);
+    const auto& U = p.block.images[0].chain.U();
+    ASSERT_EQ(U.size(), 2u);
+    EXPECT_EQ(U[0].model->name(), "identity");
+    EXPECT_EQ(U[1].model->name(), "curvature-refraction");
+    EXPECT_EQ(Param(*U[1].model, U[1].params, "R"), 6.4e6);
+    EXPECT_EQ(Param(*U[1].model, U[1].params, "k"), 1.3e-5);  // unit 1: not an angle
+    EXPECT_TRUE(p.block.images[0].chain.uses_eye());
+  }
+  {  // An empty list is the identity.
+    const Project p = ParseProject(
+        Edit(kBase, "  \"height_range\"", "  \"object_system\": [],\n  \"height_range\""), kPath);
+    EXPECT_TRUE(p.block.images[0].chain.U().empty());
+  }
+}
+
+TEST(ParseProject, SegmentsSettings) {
+  const Project p = ParseProject(
+      Edit(kBase, "  \"height_range\"",
+           "  \"segments\": {\"tolerance\": 0.01, \"max_segments\": 7, \"verify_scale\": 1.5},\n"
+           "  \"height_range\""),
+      kPath);
+  EXPECT_EQ(p.block.table_options.tolerance, 0.01);
+  EXPECT_EQ(p.block.table_options.max_segments, 7);
+  EXPECT_EQ(p.block.table_options.verify_scale, 1.5);
+  EXPECT_EQ(p.block.ToleranceFor(p.block.images[0]), 0.01);
+}
+
+TEST(ReadProject, TableFilesRelativeToTheProjectAndHeightRangeFromPoints) {
+  ScopedTempDir dir;
+  WriteTextFile(dir.File("images.txt"),
+                "# id camera X0 Y0 Z0 omega phi kappa (gon)\n"
+                "\n"
+                "1 cam 10 20 1000 1 -2 30\n"
+                "2 cam 500 20 1000 0 0 0 # comment\n");
+  WriteTextFile(dir.File("points.txt"), "# id X Y Z\nA 0 0 12.5\nB 100 100 -3\nC 50 50 40\n");
+  std::string t = Edit(kBase, "\"angle_unit\": \"deg\"", "\"angle_unit\": \"gon\"");
+  t = Edit(t, "  \"height_range\": [0, 100],\n", "  \"points\": \"points.txt\",\n");
+  t = t.substr(0, t.find("  \"images\": [")) + "  \"images\": \"images.txt\"\n}\n";
+  WriteTextFile(dir.File("p.json"), t);
+  const Project p = ReadProject(dir.File("p.json"));
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.images.size(), 2u);
+  EXPECT_EQ(b.images[0].id, "1");
+  EXPECT_EQ(b.images[1].id, "2");
+  EXPECT_EQ(FParam(b.images[0], "X0"), 10.0);
+  EXPECT_EQ(FParam(b.images[1], "X0"), 500.0);
+  EXPECT_EQ(FParam(b.images[0], "c"), 100.0);
+  // Angles in the table are in the project's angle unit (gon here).
+  const double gon = kPi / 200.0;
+  EXPECT_LT((Quaternion(b.images[0]) - QuaternionOfOpk(1 * gon, -2 * gon, 30 * gon)).norm(),
+            1e-15);
+  ASSERT_EQ(b.points.size(), 3u);
+  EXPECT_EQ(b.points[1].id, "B");
+  EXPECT_EQ(b.points[1].Xbar, Eigen::Vector3d(100, 100, -3));
+  EXPECT_EQ(b.height_min, -3.0);
+  EXPECT_EQ(b.height_max, 40.0);
+}
+
+TEST(ReadProject, ReadsTheDemoBlock) {
+  const Project p = ReadProject(uniat::testing::DemoProjectPath());
+  EXPECT_EQ(p.block.images.size(), 18u);
+  EXPECT_EQ(p.block.points.size(), 240u);
+  EXPECT_EQ(p.block.cameras.size(), 1u);
+  EXPECT_EQ(p.block.images[0].chain.U().size(), 1u);
+  EXPECT_EQ(p.block.images[0].chain.U()[0].model->name(), "curvature-refraction");
+  EXPECT_EQ(p.block.height_min, 0.0);
+  EXPECT_EQ(p.block.height_max, 250.0);
+}
+
+// ---------------------------------------------------------------------------
+// Bad inputs: each with its line.
+
+TEST(ParseProjectErrors, NotAProject) {
+  EXPECT_TRUE(FailsAtLine("[1, 2]", 1, "a project must be a JSON object"));
+  EXPECT_TRUE(FailsAtLine("{\n  \"x\": 1\n}", 1, "missing \"uniat_project\""));
+  EXPECT_TRUE(FailsAtLine(Edit(kBase, "  \"uniat_project\": 1,\n", ""), 1,
+                          "missing \"uniat_project\": 1"));
+  EXPECT_TRUE(ReadErrorAt([] { ParseProject("{\n  \"uniat_project\": 1,\n", kPath); }, kPath, 3,
+                          "malformed JSON"));
+}
+
+TEST(ParseProjectErrors, WrongVersion) {
+  for (const char* v : {"2", "0", "\"1\"", "1.5", "-1", "true", "null"}) {
+    const std::string t =
+        Edit(kBase, "\"uniat_project\": 1", std::string("\"uniat_project\": ") + v);
+    EXPECT_TRUE(FailsAt(t, "\"uniat_project\"", "unsupported project version")) << v;
+  }
+}
+
+TEST(ParseProjectErrors, VersionThatWrapsToOneIsStillWrong) {
+  // 2^32 + 1 is an integer but not 1; a narrowing get<int>() must not make it 1.
+  const std::string t = Edit(kBase, "\"uniat_project\": 1", "\"uniat_project\": 4294967297");
+  EXPECT_TRUE(FailsAt(t, "\"uniat_project\"", "unsupported project version"));
+}
+
+TEST(ParseProjectErrors, MissingOrInvalidAngleUnit) {
+  EXPECT_TRUE(FailsAtLine(Edit(kBase, "  \"angle_unit\": \"deg\",\n", ""), 1,
+                          "missing \"angle_unit\" (deg, gon or rad)"));
+  for (const char* v : {"\"grad\"", "\"Deg\"", "\"\"", "1", "null"}) {
+    const std::string t =
+        Edit(kBase, "\"angle_unit\": \"deg\"", std::string("\"angle_unit\": ") + v);
+    EXPECT_TRUE(FailsAt(t, "\"angle_unit\"", "\"angle_unit\" must be deg, gon or rad")) << v;
+  }
+}
+
+TEST(ParseProjectErrors, UnknownModelNames) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"model\": \"frame\"", "\"model\": \"pinhole\""),
+                      "\"pinhole\"", "unknown taking model 'pinhole'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "{\"model\": \"brown\"", "{\"model\": \"zeiss\""), "\"zeiss\"",
+                      "unknown image correction 'zeiss'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": {\n    \"model\": \"utm\"},\n  \"height_range\""),
+                      "\"utm\"", "unknown object transform 'utm'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": [{\"model\": \"identity\"},\n"
+                           "    {\"model\": \"mercator\"}],\n  \"height_range\""),
+                      "\"mercator\"", "unknown object transform 'mercator'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "{\"model\": \"brown\",", "{\"modl\": \"brown\","), "\"modl\"",
+                      "missing \"model\""));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"model\": \"frame\"", "\"model\": \"\""), "\"model\": \"\"",
+                      "\"model\" must be a non-empty string"));
+}
+
+TEST(ParseProjectErrors, UnknownParameterNames) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"xp_H\": 0.1,", "\"xp_H\": 0.1, \"f\": 3,"), "\"f\"",
+                      "model 'frame' has no parameter 'f' (it has: X0 Y0 Z0 qw qx qy qz c xp_H "
+                      "yp_H omega phi kappa)"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"X0\": 500,", "\"Xo\": 500,"), "\"Xo\"",
+                      "model 'frame' has no parameter 'Xo'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "{\"k1\": 1e-5,", "{\"k4\": 1e-5,"), "\"k4\"",
+                      "model 'brown' has no parameter 'k4' (it has: xp_H yp_H k1 k2 k3 p1 p2)"));
+  // ω φ κ are only for taking models with a quaternion.
+  EXPECT_TRUE(FailsAt(Edit(kBase, "{\"k1\": 1e-5,", "{\"omega\": 1,"), "{\"omega\": 1,",
+                      "model 'brown' has no parameter 'omega'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": {\"model\": \"helmert\",\n"
+                           "    \"params\": {\"omega\": 1}},\n  \"height_range\""),
+                      "{\"omega\": 1}", "model 'helmert' has no parameter 'omega'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"params\": {\"k1\": 1e-5, \"p1\": 2e-6}",
+                           "\"params\": [1e-5, 2e-6]"),
+                      "[1e-5, 2e-6]", "\"params\" must be an object of name: value"));
+}
+
+TEST(ParseProjectErrors, NonNumericAndNonFiniteValues) {
+  for (const char* v : {"\"100\"", "null", "true", "[100]", "{}"}) {
+    const std::string t = Edit(kBase, "\"c\": 100.0", std::string("\"c\": ") + v);
+    EXPECT_TRUE(FailsAt(t, "\"c\"", "parameter 'c' must be a number")) << v;
+  }
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"phi\": -2,", "\"phi\": \"-2\","), "\"phi\": \"-2\"",
+                      "parameter 'phi' must be a number"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"p1\": 2e-6", "\"p1\": 2e-6,\n \"k3\": \"x\""), "\"k3\"",
+                      "parameter 'k3' must be a number"));
+  // JSON has no NaN literal: a NaN is a syntax error on its line.
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"yp_H\": -0.2", "\"yp_H\": NaN"), "NaN", "malformed JSON"));
+}
+
+TEST(ParseProjectErrors, OverflowingNumberIsAReadErrorWithItsLine) {
+  // nlohmann reports 1e999 as out_of_range, not parse_error.
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"c\": 100.0", "\"c\": 1e999"), "1e999", ""));
+}
+
+TEST(ParseProjectErrors, BadExtent) {
+  std::string t = Edit(kBase, "     \"extent\": [-50, -50,\n                50, 50],\n", "");
+  EXPECT_TRUE(FailsAt(t, "{\"id\": \"cam\"", "camera 'cam': missing \"extent\""));
+  t = Edit(kBase, "[-50, -50,\n                50, 50]", "[-50, -50, 50]");
+  EXPECT_TRUE(FailsAt(t, "\"extent\"", "\"extent\" must be [xmin, ymin, xmax, ymax]"));
+  t = Edit(kBase, "[-50, -50,\n                50, 50]", "{\"xmin\": 1}");
+  EXPECT_TRUE(FailsAt(t, "\"extent\"", "\"extent\" must be [xmin, ymin, xmax, ymax]"));
+  t = Edit(kBase, "                50, 50],", "                \"50\", 50],");
+  EXPECT_TRUE(FailsAt(t, "\"50\"", "extent must be a number"));
+  t = Edit(kBase, "[-50, -50,\n                50, 50]", "[50, -50,\n                -50, 50]");
+  EXPECT_TRUE(FailsAt(t, "\"extent\"", "\"extent\" must have xmax > xmin and ymax > ymin"));
+  t = Edit(kBase, "[-50, -50,\n                50, 50]", "[-50, 7,\n                50, 7]");
+  EXPECT_TRUE(FailsAt(t, "\"extent\"", "xmax > xmin and ymax > ymin"));
+}
+
+TEST(ParseProjectErrors, BadCameraUnitAndCameraList) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "\"unit\": \"mm\"", "\"unit\": \"cm\""), "\"unit\"",
+                      "camera unit must be px, mm or um, not 'cm'"));
+  const std::string base = kBase;  // cut the whole "cameras" list out
+  const size_t a = base.find("  \"cameras\"");
+  const size_t b = base.find("  \"images\"");
+  EXPECT_TRUE(FailsAtLine(base.substr(0, a) + base.substr(b), 1,
+                          "\"cameras\" must be a non-empty list"));
+  EXPECT_TRUE(FailsAt(base.substr(0, a) + "  \"cameras\": [],\n" + base.substr(b),
+                      "\"cameras\": []", "\"cameras\" must be a non-empty list"));
+  EXPECT_TRUE(FailsAt(base.substr(0, a) + "  \"cameras\": {\"id\": \"cam\"},\n" + base.substr(b),
+                      "\"cameras\": {", "\"cameras\" must be a non-empty list"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "{\"id\": \"cam\",", "{\"id\": 7,"), "{\"id\": 7,",
+                      "\"id\" must be a non-empty string"));
+}
+
+TEST(ParseProjectErrors, DuplicateCameraId) {
+  // A second camera with the same id, on a line of its own.
+  const std::string dup = Edit(kBase, "     ]}\n  ],",
+                               "     ]},\n    {\"id\": \"cam\", \"extent\": [0, 0, 1, 1]}\n  ],");
+  EXPECT_TRUE(FailsAt(dup, "{\"id\": \"cam\", \"extent\"", "duplicate camera id 'cam'"));
+}
+
+TEST(ParseProjectErrors, DuplicateImageId) {
+  const std::string t = Edit(kBase, "    {\"id\": \"2\",", "    {\"id\": \"1\",");
+  // The second image object starts two lines above its "X0": 500.
+  const int second = LineContaining(t, "\"X0\": 500") - 2;
+  EXPECT_TRUE(FailsAtLine(t, second, "duplicate image id '1'"));
+}
+
+TEST(ParseProjectErrors, UnknownCamera) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "    {\"id\": \"2\",\n     \"camera\": \"cam\"",
+                           "    {\"id\": \"2\",\n     \"camera\": \"nikon\""),
+                      "\"nikon\"", "image '2': unknown camera 'nikon'"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "    {\"id\": \"2\",\n     \"camera\": \"cam\",",
+                           "    {\"id\": \"2\",\n     \"kamera\": \"cam\","),
+                      "{\"id\": \"2\"", "missing \"camera\""));
+}
+
+TEST(ParseProjectErrors, MissingOrEmptyImages) {
+  const std::string base = kBase;
+  const std::string no_images =
+      base.substr(0, base.find("],\n  \"images\"") + 1) + "\n}\n";  // cut "images"
+  EXPECT_TRUE(FailsAtLine(no_images, 1, "missing \"images\""));
+  const std::string empty = base.substr(0, base.find("  \"images\"")) + "  \"images\": []\n}\n";
+  EXPECT_TRUE(FailsAt(empty, "\"images\"", "the project has no images"));
+  const std::string number = base.substr(0, base.find("  \"images\"")) + "  \"images\": 3\n}\n";
+  EXPECT_TRUE(FailsAt(number, "\"images\"", "\"images\" must be a list or a table file name"));
+}
+
+TEST(ParseProjectErrors, BothOmegaPhiKappaAndQuaternion) {
+  const std::string t = Edit(kBase, "\"omega\": 1, \"phi\": -2, \"kappa\": 30",
+                             "\"omega\": 1, \"phi\": -2, \"kappa\": 30, \"qw\": 1");
+  EXPECT_TRUE(FailsAt(t, "{\"id\": \"1\"",
+                      "give the rotation either as omega phi kappa or as qw qx qy qz, not both"));
+  const std::string two = Edit(kBase, "\"omega\": 1, \"phi\": -2, \"kappa\": 30",
+                               "\"omega\": 1, \"phi\": -2");
+  EXPECT_TRUE(FailsAt(two, "{\"id\": \"1\"", "give all of omega, phi, kappa (or none)"));
+  const std::string zero = Edit(kBase, "\"omega\": 1, \"phi\": -2, \"kappa\": 30",
+                                "\"qw\": 0, \"qx\": 0, \"qy\": 0, \"qz\": 0");
+  EXPECT_TRUE(FailsAt(zero, "{\"id\": \"1\"", "the quaternion qw qx qy qz must not be zero"));
+}
+
+TEST(ParseProjectErrors, BadHeightRange) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "[0, 100]", "[0]"), "\"height_range\"",
+                      "\"height_range\" must be [min, max]"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "[0, 100]", "[100, 0]"), "\"height_range\"",
+                      "\"height_range\" must have max >= min"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "[0, 100]", "[0, \"x\"]"), "\"height_range\"",
+                      "height_range must be a number"));
+  EXPECT_TRUE(FailsAtLine(Edit(kBase, "  \"height_range\": [0, 100],\n", ""), 1,
+                          "missing \"height_range\" [min, max] (and no points to take it from)"));
+}
+
+TEST(ParseProjectErrors, BadSegmentsSettings) {
+  auto with = [](const std::string& s) {
+    return Edit(kBase, "  \"height_range\"",
+                "  \"segments\": {\n    " + s + "},\n  \"height_range\"");
+  };
+  EXPECT_TRUE(FailsAt(with("\"tolerence\": 1"), "\"tolerence\"",
+                      "unknown segments setting 'tolerence' "
+                      "(tolerance, max_segments, verify_scale)"));
+  EXPECT_TRUE(FailsAt(with("\"tolerance\": 0"), "\"tolerance\"", "tolerance must be > 0"));
+  EXPECT_TRUE(FailsAt(with("\"tolerance\": -1e-3"), "\"tolerance\"", "tolerance must be > 0"));
+  EXPECT_TRUE(FailsAt(with("\"tolerance\": \"1\""), "\"tolerance\"", "tolerance must be a number"));
+  EXPECT_TRUE(FailsAt(with("\"max_segments\": 0"), "\"max_segments\"",
+                      "max_segments must be a positive integer"));
+  EXPECT_TRUE(FailsAt(with("\"max_segments\": 2.5"), "\"max_segments\"",
+                      "max_segments must be a positive integer"));
+  EXPECT_TRUE(FailsAt(with("\"verify_scale\": 5"), "\"verify_scale\"",
+                      "verify_scale must lie in [1, 4]"));
+  EXPECT_TRUE(FailsAt(with("\"verify_scale\": 0.5"), "\"verify_scale\"",
+                      "verify_scale must lie in [1, 4]"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"", "  \"segments\": 3,\n  \"height_range\""),
+                      "\"segments\"", "\"segments\" must be an object"));
+}
+
+TEST(ParseProjectErrors, PointsMustNameATable) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"points\": [1, 2],\n  \"height_range\""),
+                      "\"points\"", "\"points\" must name a table file 'id X Y Z'"));
+}
+
+// Errors inside table files name the table file and its line.
+class ProjectTables : public ::testing::Test {
+ protected:
+  // The base project with "images": "images.txt" (and optionally points)
+  // written to the temp dir; returns the project path.
+  std::string WriteProject(const std::string& images_table, const char* points_table = nullptr) {
+    std::string t = kBase;
+    t = t.substr(0, t.find("  \"images\": [")) + "  \"images\": \"images.txt\"";
+    if (points_table != nullptr) t += ",\n  \"points\": \"points.txt\"";
+    t += "\n}\n";
+    WriteTextFile(dir_.File("p.json"), t);
+    if (!images_table.empty()) WriteTextFile(dir_.File("images.txt"), images_table);
+    if (points_table != nullptr) WriteTextFile(dir_.File("points.txt"), points_table);
+    return dir_.File("p.json");
+  }
+  ScopedTempDir dir_;
+};
+
+TEST_F(ProjectTables, MissingTableFiles) {
+  const std::string p = WriteProject("");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, dir_.File("images.txt"), 0,
+                          "cannot open the file"));
+  const std::string q = WriteProject("1 cam 0 0 1000 0 0 0\n", "A 1 2 3\n");
+  std::remove(dir_.File("points.txt").c_str());
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(q); }, dir_.File("points.txt"), 0,
+                          "cannot open the file"));
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir_.File("nope.json")); }, dir_.File("nope.json"), 0,
+                          "cannot open the file"));
+}
+
+TEST_F(ProjectTables, ImageTableErrors) {
+  const std::string images = dir_.File("images.txt");
+  std::string p = WriteProject("# header\n1 cam 0 0 1000 0 0 0\n1 cam 5 0 1000 0 0 0\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, images, 3, "duplicate image id '1'"));
+  p = WriteProject("1 cam 0 0 1000 0 0 0\n\n2 nikon 5 0 1000 0 0 0\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, images, 3, "image '2': unknown camera 'nikon'"));
+  p = WriteProject("1 cam 0 0 1000 0 0\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, images, 1,
+                          "expected 'id camera X0 Y0 Z0 omega phi kappa'"));
+  p = WriteProject("1 cam 0 0 1000 0 nan 0\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, images, 1, "column 'phi': 'nan' is not finite"));
+  p = WriteProject("1 cam 0 zero 1000 0 0 0\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, images, 1,
+                          "column 'Y0': 'zero' is not a number"));
+}
+
+TEST_F(ProjectTables, PointTableErrors) {
+  const std::string points = dir_.File("points.txt");
+  std::string p = WriteProject("1 cam 0 0 1000 0 0 0\n", "A 1 2 3\nA 1 2 3\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, points, 2, "duplicate point id 'A'"));
+  p = WriteProject("1 cam 0 0 1000 0 0 0\n", "# x\nA 1 inf 3\n");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, points, 2, "column 'Y': 'inf' is not finite"));
+}
+
+}  // namespace
+}  // namespace uniat::io
