@@ -49,7 +49,7 @@ endforeach()
 
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
-foreach(name block_test compare_test universal_residual_test)
+foreach(name block_test compare_test universal_residual_test adjustment_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

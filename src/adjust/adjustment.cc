@@ -344,7 +344,84 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
   return datum;
 }
 
-void SetManifold(ceres::Problem* problem, ParameterBlock& pb) {
+// The free parameters of a block, each scaled: x ⊞ δ = x + s∘δ on the free
+// entries. With s_i ≈ 1/‖∂r/∂p_i‖ every tangent direction moves the
+// whitened residuals by about one unit, so the normal equations (and the
+// covariance's rank test) are well conditioned even when parameters differ
+// by many orders of magnitude (k1 in px⁻², c in px).
+class ScaledSubsetManifold final : public ceres::Manifold {
+ public:
+  ScaledSubsetManifold(std::vector<double> scale, const std::vector<bool>& free)
+      : scale_(std::move(scale)) {
+    for (int i = 0; i < static_cast<int>(free.size()); ++i) {
+      if (free[i]) free_index_.push_back(i);
+    }
+  }
+  int AmbientSize() const override { return static_cast<int>(scale_.size()); }
+  int TangentSize() const override { return static_cast<int>(free_index_.size()); }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    std::copy(x, x + AmbientSize(), x_plus_delta);
+    for (size_t k = 0; k < free_index_.size(); ++k) {
+      x_plus_delta[free_index_[k]] += scale_[free_index_[k]] * delta[k];
+    }
+    return true;
+  }
+  bool PlusJacobian(const double* /*x*/, double* jacobian) const override {
+    const int m = TangentSize();
+    std::fill(jacobian, jacobian + AmbientSize() * m, 0.0);
+    for (int k = 0; k < m; ++k) jacobian[free_index_[k] * m + k] = scale_[free_index_[k]];
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    for (size_t k = 0; k < free_index_.size(); ++k) {
+      const int i = free_index_[k];
+      y_minus_x[k] = (y[i] - x[i]) / scale_[i];
+    }
+    return true;
+  }
+  bool MinusJacobian(const double* /*x*/, double* jacobian) const override {
+    const int n = AmbientSize();
+    std::fill(jacobian, jacobian + TangentSize() * n, 0.0);
+    for (size_t k = 0; k < free_index_.size(); ++k) {
+      jacobian[k * n + free_index_[k]] = 1.0 / scale_[free_index_[k]];
+    }
+    return true;
+  }
+
+ private:
+  std::vector<double> scale_;
+  std::vector<int> free_index_;
+};
+
+// s_i = 1/RMS of the whitened residuals' derivative w.r.t. parameter i of
+// each block, from the chains at (a sample of) the observations.
+std::vector<std::vector<double>> ParameterScales(const Block& block, const ParameterSpace& space) {
+  std::vector<std::vector<double>> sum2(space.blocks().size()), scale(space.blocks().size());
+  std::vector<int> count(space.blocks().size(), 0);
+  for (size_t b = 0; b < space.blocks().size(); ++b) sum2[b].assign(space.blocks()[b].values.size(), 0.0);
+  std::vector<int> per_image(block.images.size(), 0);
+  models::ChainDerivatives d;
+  for (const Observation& o : block.observations) {
+    if (++per_image[o.image] > 64) continue;  // a sample is enough for a scale
+    const models::ImageChain& chain = block.images[o.image].chain;
+    if (!chain.Evaluate(block.points[o.point].Xbar, models::Order::kFirst, &d)) continue;
+    const ColumnMap& map = space.columns(o.image);
+    for (int c = 0; c < chain.num_params(); ++c) {
+      const double gx = d.J_p(0, c) / o.sigma[0], gy = d.J_p(1, c) / o.sigma[1];
+      sum2[map.block[c]][map.index[c]] += gx * gx + gy * gy;
+    }
+    for (int b : space.image_blocks(o.image)) ++count[b];
+  }
+  for (size_t b = 0; b < space.blocks().size(); ++b) {
+    for (double s2 : sum2[b]) {
+      const double rms = count[b] > 0 ? std::sqrt(s2 / count[b]) : 0.0;
+      scale[b].push_back(rms > 0.0 && std::isfinite(rms) ? 1.0 / rms : 1.0);
+    }
+  }
+  return scale;
+}
+
+void SetManifold(ceres::Problem* problem, ParameterBlock& pb, const std::vector<double>& scale) {
   double* data = pb.values.data();
   if (!pb.AnyFree()) {
     problem->SetParameterBlockConstant(data);
@@ -354,13 +431,7 @@ void SetManifold(ceres::Problem* problem, ParameterBlock& pb) {
     problem->SetManifold(data, new ceres::QuaternionManifold);
     return;
   }
-  if (!pb.AllFree()) {
-    std::vector<int> fixed;
-    for (int i = 0; i < static_cast<int>(pb.free.size()); ++i) {
-      if (!pb.free[i]) fixed.push_back(i);
-    }
-    problem->SetManifold(data, new ceres::SubsetManifold(static_cast<int>(pb.free.size()), fixed));
-  }
+  problem->SetManifold(data, new ScaledSubsetManifold(scale, pb.free));
 }
 
 // σ of ω φ κ from the tangent-space covariance of a quaternion block.
@@ -464,7 +535,10 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   for (ParameterBlock& pb : space.blocks()) {
     problem.AddParameterBlock(pb.values.data(), static_cast<int>(pb.values.size()));
   }
-  for (ParameterBlock& pb : space.blocks()) SetManifold(&problem, pb);
+  const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
+  for (size_t b = 0; b < space.blocks().size(); ++b) {
+    SetManifold(&problem, space.blocks()[b], scales[b]);
+  }
 
   std::vector<ResidualLayout> layouts;
   for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));

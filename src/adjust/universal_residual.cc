@@ -123,6 +123,12 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   const models::TaylorSegment& segment =
       segment_ >= 0 && segment_ < table_->num_segments() ? table_->segment(segment_)
                                                          : table_->Find(Xbar);
+  if (jacobians == nullptr) {
+    if (!segment.Evaluate(Xbar, &xp) || !chain_->Correct(xp, &xpk)) return false;
+    Eigen::Map<Eigen::Vector2d> r(residuals);
+    r = sqrt_info_ * (xp_obs_ - xpk);
+    return true;
+  }
   if (!segment.EvaluateWithJacobian(Xbar, &xp, &J_form)) return false;
   const int num_blocks = static_cast<int>(parameter_block_sizes().size());
   const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);

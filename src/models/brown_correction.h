@@ -38,6 +38,8 @@ struct BrownKernel {
   }
 };
 
+// The Brown correction: analytic first derivatives, generated Hessian
+// (tests compare it with GeneratedCorrection<BrownKernel>).
 std::unique_ptr<ImageCorrection> MakeBrownCorrection();
 
 }  // namespace uniat::models

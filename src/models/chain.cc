@@ -147,6 +147,17 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
   }
   const bool second = order == Order::kSecond;
   const int num_UF = F_offset_ + F_.model->num_params();
+  if (U_.empty() && !second) {
+    // Cartesian object system: F alone (the frame solver's hot path).
+    TakingDerivatives fd;
+    d->x = Xbar;
+    if (!F_.model->Evaluate(F_.params.data(), Xbar, order, &fd)) return false;
+    d->xp = fd.xp;
+    d->K = fd.F_x;
+    d->J_p = fd.F_p;
+    d->has_ratio = fd.has_ratio;
+    return true;
+  }
 
   // U = U_n ∘ … ∘ U_1: accumulate the Jacobian J_U, Hessian H_U and the
   // parameter Jacobian P_U (3 × num_UF) of the composite.

@@ -1,0 +1,273 @@
+// The block adjustment against the simulated truth (never against numbers it
+// printed once): truth -> noisy observations -> perturbed start values ->
+// adjust -> compare with the truth within the adjustment's own σ.
+
+#include "adjust/adjustment.h"
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "adjust/simulate.h"
+#include "models/rotation.h"
+
+namespace uniat::adjust {
+namespace {
+
+// A block small enough for a unit test (~1 s), large enough for statistics.
+FrameBlockOptions SmallBlock(uint32_t seed) {
+  FrameBlockOptions o;
+  o.strips = 2;
+  o.images_per_strip = 6;
+  o.tie_points = 400;
+  o.check_points = 10;
+  o.seed = seed;
+  return o;
+}
+
+AdjustOptions Quiet() {
+  AdjustOptions o;
+  o.progress = false;
+  o.num_threads = 1;
+  return o;
+}
+
+// Normalised errors e/σ of every adjusted quantity against the truth:
+// points (X̄), projection centres, rotation angles, free camera parameters.
+std::vector<double> NormalisedErrors(const SimulatedBlock& sim, const AdjustResult& r,
+                                     const Block& adjusted) {
+  std::vector<double> z;
+  for (size_t i = 0; i < adjusted.points.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const double e = adjusted.points[i].Xbar[a] - sim.truth.points[i].Xbar[a];
+      z.push_back(e / r.point_sigma[i][a]);
+    }
+  }
+  for (size_t j = 0; j < adjusted.images.size(); ++j) {
+    const auto& p = adjusted.images[j].chain.F().params;
+    const auto& t = sim.truth.images[j].chain.F().params;
+    for (int a = 0; a < 3; ++a) z.push_back((p[a] - t[a]) / r.image_position_sigma[j][a]);
+    double o1, p1, k1, o2, p2, k2;
+    models::OmegaPhiKappaFromQuaternion(&p[3], &o1, &p1, &k1);
+    models::OmegaPhiKappaFromQuaternion(&t[3], &o2, &p2, &k2);
+    const double e[3] = {o1 - o2, p1 - p2, std::remainder(k1 - k2, 2.0 * M_PI)};
+    for (int a = 0; a < 3; ++a) z.push_back(e[a] / r.image_rotation_sigma[j][a]);
+  }
+  return z;
+}
+
+double FractionWithin(const std::vector<double>& z, double k) {
+  int n = 0;
+  for (double v : z) n += std::abs(v) <= k ? 1 : 0;
+  return static_cast<double>(n) / z.size();
+}
+
+TEST(Adjustment, SimulatedFrameBlockRecoversTruthWithinItsSigma) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(11));
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  ASSERT_TRUE(r.IsSolutionUsable());
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  // σ0 of a correctly weighted adjustment: 1 within its sampling error
+  // (redundancy ~1000: ±0.05 at 2σ); the band is 0.9–1.1.
+  EXPECT_GT(r.sigma0, 0.9);
+  EXPECT_LT(r.sigma0, 1.1);
+  const std::vector<double> z = NormalisedErrors(sim, r, sim.block);
+  ASSERT_GT(z.size(), 1000u);
+  // Gaussian errors: 99.73 % within 3σ, 68.3 % within 1σ. With ~1500
+  // correlated quantities "every one within 3σ" would fail by chance
+  // (expected ~4 outside); 99 % and 4σ for all are the testable forms.
+  EXPECT_GE(FractionWithin(z, 3.0), 0.99);
+  EXPECT_GE(FractionWithin(z, 4.5), 1.0);
+  EXPECT_GT(FractionWithin(z, 1.0), 0.60);
+  EXPECT_LT(FractionWithin(z, 1.0), 0.76);
+  // Check points: RMSE consistent with the precision the adjustment
+  // predicts for them (within a factor 2 either way for 10 points).
+  ASSERT_EQ(r.check_points.count, 10);
+  Eigen::Vector3d predicted = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < sim.block.points.size(); ++i) {
+    if (sim.block.points[i].kind != PointKind::kCheck) continue;
+    predicted += r.point_sigma[i].cwiseAbs2();
+    ++n;
+  }
+  predicted = (predicted / n).cwiseSqrt();
+  const double rmse[3] = {r.check_points.rmse_x, r.check_points.rmse_y, r.check_points.rmse_z};
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LT(rmse[a], 2.0 * predicted[a]) << "axis " << a;
+    EXPECT_GT(rmse[a], 0.4 * predicted[a]) << "axis " << a;
+  }
+  EXPECT_TRUE(r.flagged.size() <= 3u) << r.flagged.size() << " flagged without gross errors";
+}
+
+TEST(Adjustment, UniversalAndRigorousResidualsConvergeToTheSameSolution) {
+  SimulatedBlock a = SimulateFrameBlock(SmallBlock(12));
+  SimulatedBlock b = a;
+  AdjustOptions options = Quiet();
+  AdjustResult ra, rb;
+  std::string error;
+  options.residual = ResidualKind::kUniversal;
+  ASSERT_TRUE(Adjust(options, &a.block, &ra, &error)) << error;
+  options.residual = ResidualKind::kRigorous;
+  ASSERT_TRUE(Adjust(options, &b.block, &rb, &error)) << error;
+  EXPECT_GT(ra.table_refreshes + ra.table_builds, 0);
+  EXPECT_EQ(rb.table_builds, 0);
+  // Final costs equal to 1e-8 relative (the frame tables are exact).
+  EXPECT_NEAR(ra.summary.final_cost, rb.summary.final_cost, 1e-8 * rb.summary.final_cost);
+  // Parameters equal to 1e-3 of their σ.
+  for (size_t i = 0; i < a.block.points.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(std::abs(a.block.points[i].Xbar[k] - b.block.points[i].Xbar[k]),
+                1e-3 * rb.point_sigma[i][k])
+          << "point " << a.block.points[i].id;
+    }
+  }
+  for (size_t j = 0; j < a.block.images.size(); ++j) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(std::abs(a.block.images[j].chain.F().params[k] - b.block.images[j].chain.F().params[k]),
+                1e-3 * rb.image_position_sigma[j][k]);
+    }
+  }
+}
+
+TEST(Adjustment, SelfCalibrationRecoversInteriorOrientationAndK1) {
+  FrameBlockOptions o = SmallBlock(13);
+  o.strips = 3;
+  SimulatedBlock sim = SimulateFrameBlock(o);
+  // Start from a wrong calibration: c +20 px, principal point +5/-4 px,
+  // k1 = 0 (the truth has -3e-11 px^-2, ~8 px at the format corner).
+  for (Image& image : sim.block.images) {
+    auto& F = image.chain.mutable_F_params();
+    F[7] += 20.0;
+    F[8] += 5.0;
+    F[9] -= 4.0;
+    auto& G = image.chain.mutable_G_params(0);
+    G[0] = F[8];
+    G[1] = F[9];
+    G[2] = 0.0;
+    image.chain.Refresh();
+  }
+  sim.block.cameras[0].freedom.free = {"c", "xp_H", "yp_H", "k1"};
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  ASSERT_TRUE(r.covariance_ok);
+  const auto& truth_F = sim.truth.images[0].chain.F().params;
+  const auto& truth_G = sim.truth.images[0].chain.G()[0].params;
+  std::map<std::string, double> truth = {
+      {"c", truth_F[7]}, {"xp_H", truth_F[8]}, {"yp_H", truth_F[9]}, {"k1", truth_G[2]}};
+  int checked = 0;
+  for (const ParamEstimate& e : r.camera_params) {
+    auto t = truth.find(e.name);
+    if (t == truth.end() || !e.free) continue;
+    ++checked;
+    ASSERT_GT(e.sigma, 0.0) << e.name;
+    EXPECT_LT(std::abs(e.value - t->second), 3.0 * e.sigma)
+        << e.name << " = " << e.value << " ± " << e.sigma << ", truth " << t->second;
+  }
+  EXPECT_EQ(checked, 4);
+  EXPECT_GT(r.sigma0, 0.9);
+  EXPECT_LT(r.sigma0, 1.1);
+}
+
+TEST(Adjustment, FreeNetworkConvergesWithMinimalConstraints) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(14));
+  sim.block.param_priors.clear();
+  for (ObjectPoint& p : sim.block.points) {
+    if (p.kind == PointKind::kControl) p.kind = PointKind::kTie;
+  }
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  EXPECT_TRUE(r.IsSolutionUsable());
+  EXPECT_NE(r.datum.find("minimal constraints"), std::string::npos) << r.datum;
+  EXPECT_NE(r.datum.find(sim.block.images[0].id), std::string::npos) << r.datum;
+  // The image geometry alone fits the noise.
+  EXPECT_GT(r.sigma0, 0.9);
+  EXPECT_LT(r.sigma0, 1.1);
+  EXPECT_TRUE(r.covariance_ok) << r.covariance_message;
+  // The first image did not move.
+  const std::vector<double> start = SimulateFrameBlock(SmallBlock(14)).block.images[0].chain.F().params;
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(sim.block.images[0].chain.F().params[k], start[k]);
+}
+
+TEST(Adjustment, RobustLossKeepsTheSolutionAndFlagsTheGrossErrors) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(15));
+  SimulatedBlock clean = sim;
+  std::mt19937 rng(99);
+  std::set<int> injected;
+  const int n = static_cast<int>(sim.block.observations.size());
+  // A gross error can be located only in a point with enough rays: in a
+  // two-ray point both observations share it. Inject into points seen by
+  // four or more images, one error per point.
+  std::vector<int> views(sim.block.points.size(), 0);
+  for (const Observation& o : sim.block.observations) ++views[o.point];
+  std::set<int> hit_points;
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  while (static_cast<int>(injected.size()) < n / 100) {
+    const int k = pick(rng);
+    const int point = sim.block.observations[k].point;
+    if (views[point] < 4 || !hit_points.insert(point).second) continue;
+    injected.insert(k);
+    // 15-40 px (30-80 σ) in a random direction.
+    const double angle = std::uniform_real_distribution<double>(0, 2 * M_PI)(rng);
+    const double size = std::uniform_real_distribution<double>(15, 40)(rng);
+    sim.block.observations[k].xp += size * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  }
+  SimulatedBlock plain = sim;  // the same gross errors, adjusted without the loss
+  AdjustOptions options = Quiet();
+  options.loss = LossKind::kHuber;
+  options.flag_threshold = 4.0;  // ~0.2 false flags expected among ~3000 coordinates
+  AdjustResult r, r_clean;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &r, &error)) << error;
+  ASSERT_TRUE(Adjust(Quiet(), &clean.block, &r_clean, &error)) << error;
+  const std::set<int> flagged(r.flagged.begin(), r.flagged.end());
+  EXPECT_EQ(flagged, injected);
+  // The robust solution stays within 3σ (of the clean solution's σ) of the truth.
+  const std::vector<double> z = NormalisedErrors(sim, r_clean, sim.block);
+  EXPECT_GE(FractionWithin(z, 3.0), 0.99);
+  // Without the loss the same errors pull the block away.
+  AdjustResult r_plain;
+  ASSERT_TRUE(Adjust(Quiet(), &plain.block, &r_plain, &error)) << error;
+  EXPECT_GT(r_plain.sigma0, 3.0) << "the injected errors should be visible without the loss";
+}
+
+TEST(Adjustment, RefusesObservationsThatDoNotProject) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(16));
+  // Move a point into the first camera's principal plane (ξ = 0).
+  const Observation& o = sim.block.observations[0];
+  const auto& F = sim.block.images[o.image].chain.F().params;
+  sim.block.points[o.point].Xbar = Eigen::Vector3d(F[0], F[1], F[2]);
+  AdjustResult r;
+  std::string error;
+  EXPECT_FALSE(Adjust(Quiet(), &sim.block, &r, &error));
+  EXPECT_NE(error.find("do not project"), std::string::npos) << error;
+  EXPECT_NE(error.find(sim.block.points[o.point].id), std::string::npos) << error;
+}
+
+TEST(Adjustment, OptionsAreChecked) {
+  AdjustOptions o;
+  std::string error;
+  EXPECT_TRUE(o.Check(&error));
+  o.linear_solver = "magic";
+  EXPECT_FALSE(o.Check(&error));
+  EXPECT_NE(error.find("magic"), std::string::npos);
+  o = AdjustOptions{};
+  o.loss_scale = -1;
+  EXPECT_FALSE(o.Check(&error));
+  ResidualKind kind;
+  EXPECT_TRUE(ParseResidualKind("rigorous", &kind));
+  EXPECT_EQ(kind, ResidualKind::kRigorous);
+  EXPECT_FALSE(ParseResidualKind("fast", &kind));
+  LossKind loss;
+  EXPECT_TRUE(ParseLossKind("cauchy", &loss));
+  EXPECT_EQ(loss, LossKind::kCauchy);
+  EXPECT_FALSE(ParseLossKind("l1", &loss));
+}
+
+}  // namespace
+}  // namespace uniat::adjust
