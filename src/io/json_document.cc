@@ -53,19 +53,63 @@ class LineIndexer {
     }
   }
 
+  // Decodes a JSON string as nlohmann does (escapes, \\uXXXX with
+  // surrogate pairs, to UTF-8), so that keys match their JSON pointers.
   std::string String() {
     std::string out;
     ++pos_;  // opening quote
     while (pos_ < text_.size() && text_[pos_] != '"') {
-      if (text_[pos_] == '\\' && pos_ + 1 < text_.size()) {
-        out += text_[pos_ + 1];
-        pos_ += 2;
-      } else {
+      if (text_[pos_] != '\\' || pos_ + 1 >= text_.size()) {
         out += text_[pos_++];
+        continue;
+      }
+      const char e = text_[pos_ + 1];
+      pos_ += 2;
+      switch (e) {
+        case 'n': out += '\n'; break;
+        case 't': out += '\t'; break;
+        case 'r': out += '\r'; break;
+        case 'b': out += '\b'; break;
+        case 'f': out += '\f'; break;
+        case 'u': AppendUtf8(Hex4(), &out); break;
+        default: out += e; break;
       }
     }
     ++pos_;  // closing quote
     return out;
+  }
+
+  unsigned Hex4() {
+    unsigned v = 0;
+    for (int i = 0; i < 4 && pos_ < text_.size(); ++i, ++pos_) {
+      const char c = text_[pos_];
+      v = v * 16 + (c >= '0' && c <= '9' ? c - '0' : (c | 32) - 'a' + 10);
+    }
+    if (v >= 0xD800 && v <= 0xDBFF && pos_ + 1 < text_.size() && text_[pos_] == '\\' &&
+        text_[pos_ + 1] == 'u') {
+      pos_ += 2;
+      const unsigned low = Hex4();
+      v = 0x10000 + ((v - 0xD800) << 10) + (low - 0xDC00);
+    }
+    return v;
+  }
+
+  static void AppendUtf8(unsigned cp, std::string* out) {
+    if (cp < 0x80) {
+      *out += static_cast<char>(cp);
+    } else if (cp < 0x800) {
+      *out += static_cast<char>(0xC0 | (cp >> 6));
+      *out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+      *out += static_cast<char>(0xE0 | (cp >> 12));
+      *out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+      *out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else {
+      *out += static_cast<char>(0xF0 | (cp >> 18));
+      *out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+      *out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+      *out += static_cast<char>(0x80 | (cp & 0x3F));
+    }
   }
 
   void Value(const std::string& pointer) {
@@ -144,6 +188,19 @@ JsonDocument JsonDocument::Parse(const std::string& text, const std::string& pat
     std::string message = colon != std::string::npos ? what.substr(colon + 2) : what;
     throw ReadError(path, LineAtByte(text, e.byte > 0 ? e.byte - 1 : 0),
                     "malformed JSON: " + message);
+  } catch (const nlohmann::json::exception& e) {
+    // E.g. out_of_range.406 "number overflow parsing '1e999'": no position,
+    // so find the quoted token in the text.
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    const std::string message = bracket != std::string::npos ? what.substr(bracket + 2) : what;
+    int line = 0;
+    const size_t q1 = message.find('\''), q2 = message.rfind('\'');
+    if (q1 != std::string::npos && q2 > q1) {
+      const size_t at = text.find(message.substr(q1 + 1, q2 - q1 - 1));
+      if (at != std::string::npos) line = LineAtByte(text, at);
+    }
+    throw ReadError(path, line, "malformed JSON: " + message);
   }
   LineIndexer(text, &doc.lines_).Run();
   return doc;

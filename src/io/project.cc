@@ -102,6 +102,20 @@ std::vector<double> ResolveParams(const JsonDocument& doc, const std::string& pt
   return values;
 }
 
+// Refuses keys a reader does not know (a typo would otherwise be ignored).
+void CheckKeys(const JsonDocument& doc, const json& obj, const std::string& ptr,
+               std::initializer_list<const char*> allowed, const std::string& what) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool known = false;
+    for (const char* a : allowed) known = known || it.key() == a;
+    if (!known) {
+      std::string list;
+      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      doc.Fail(ptr + "/" + it.key(), "unknown " + what + " key \"" + it.key() + "\" (known: " + list + ")");
+    }
+  }
+}
+
 std::vector<std::string> StringList(const JsonDocument& doc, const json& obj,
                                     const std::string& ptr, const std::string& key) {
   std::vector<std::string> out;
@@ -152,6 +166,7 @@ struct CameraSpec {
 CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string& ptr,
                       const models::ModelRegistry& registry, AngleUnit unit) {
   if (!c.is_object()) doc.Fail(ptr, "a camera must be an object");
+  CheckKeys(doc, c, ptr, {"id", "description", "model", "unit", "extent", "params", "corrections", "sigma", "free", "fixed"}, "camera");
   CameraSpec spec;
   spec.ptr = ptr;
   spec.camera.id = String(doc, c, ptr, "id");
@@ -184,6 +199,7 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string gptr = ptr + "/corrections/" + std::to_string(i);
       if (!list[i].is_object()) doc.Fail(gptr, "a correction must be an object");
+      CheckKeys(doc, list[i], gptr, {"model", "params"}, "correction");
       const std::string name = String(doc, list[i], gptr, "model");
       auto G = registry.MakeCorrection(name);
       if (!G) doc.Fail(gptr + "/model", "unknown image correction '" + name + "'");
@@ -219,6 +235,7 @@ std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string ptr = single ? base : base + "/" + std::to_string(i);
     if (!list[i].is_object()) doc.Fail(ptr, "a transform must be an object");
+    CheckKeys(doc, list[i], ptr, {"model", "params", "free", "fixed"}, "object_system");
     const std::string name = String(doc, list[i], ptr, "model");
     auto model = registry.MakeTransform(name);
     if (!model) doc.Fail(ptr + "/model", "unknown object transform '" + name + "'");
@@ -277,6 +294,7 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
     const std::string ptr = "/images/" + std::to_string(i);
     const json& im = images[i];
     if (!im.is_object()) doc.Fail(ptr, "an image must be an object");
+    CheckKeys(doc, im, ptr, {"id", "camera", "params", "free", "fixed"}, "image");
     ImageSpec s;
     s.id = String(doc, im, ptr, "id");
     s.camera = String(doc, im, ptr, "camera");
@@ -327,10 +345,14 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   project.path = path;
   const json& root = doc.root();
   if (!root.is_object()) doc.Fail("", "a project must be a JSON object");
+  CheckKeys(doc, root, "",
+            {"uniat_project", "description", "angle_unit", "object_system", "height_range", "segments",
+             "cameras", "images", "points", "observations", "control", "gnss", "attitude", "adjustment"},
+            "project");
   if (!root.contains("uniat_project")) {
     doc.Fail("", "missing \"uniat_project\": 1 (is this a uniat project file?)");
   }
-  if (!root["uniat_project"].is_number_integer() || root["uniat_project"].get<int>() != 1) {
+  if (!root["uniat_project"].is_number_integer() || root["uniat_project"].get<int64_t>() != 1) {
     doc.Fail("/uniat_project", "unsupported project version (this uniat reads version 1)");
   }
   if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
@@ -365,12 +387,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     };
     if (!image_ids.insert(s.id).second) fail("duplicate image id '" + s.id + "'");
     const CameraSpec& cam = cameras.at(s.camera);
+    // The image's own rotation (either form) replaces a camera-level one
+    // entirely; both forms at one level are refused by ResolveParams.
+    const char* kRotationNames[7] = {"omega", "phi", "kappa", "qw", "qx", "qy", "qz"};
+    bool image_rotation = false;
+    for (const char* n : kRotationNames) image_rotation = image_rotation || s.given.count(n);
     GivenParams F_given = cam.F_given;
-    for (const auto& [name, v] : s.given) F_given[name] = v;
-    // Image rotation replaces a camera-level one entirely.
-    if (s.given.count("omega")) {
-      for (const char* q : {"qw", "qx", "qy", "qz"}) F_given.erase(q);
+    if (image_rotation) {
+      for (const char* n : kRotationNames) F_given.erase(n);
     }
+    for (const auto& [name, v] : s.given) F_given[name] = v;
     models::Stage<models::TakingModel> F;
     F.model = cam.F;
     F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given);
@@ -433,8 +459,9 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
         block.table_options.tolerance = Number(doc, it.value(), ptr, "tolerance");
         if (!(block.table_options.tolerance > 0.0)) doc.Fail(ptr, "tolerance must be > 0");
       } else if (it.key() == "max_segments") {
-        if (!it.value().is_number_integer() || it.value().get<int>() < 1) {
-          doc.Fail(ptr, "max_segments must be a positive integer");
+        if (!it.value().is_number_integer() || it.value().get<int64_t>() < 1 ||
+            it.value().get<int64_t>() > 1000000) {
+          doc.Fail(ptr, "max_segments must be an integer in [1, 1000000]");
         }
         block.table_options.max_segments = it.value().get<int>();
       } else if (it.key() == "verify_scale") {
@@ -599,7 +626,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       } else if (key == "flag_threshold") {
         o.flag_threshold = Number(doc, it.value(), ptr, key);
       } else if (key == "num_iterations" || key == "num_threads") {
-        if (!it.value().is_number_integer()) doc.Fail(ptr, "\"" + key + "\" must be an integer");
+        if (!it.value().is_number_integer() || it.value().get<int64_t>() < 0 ||
+            it.value().get<int64_t>() > 1000000) {
+          doc.Fail(ptr, "\"" + key + "\" must be an integer in [0, 1000000]");
+        }
         (key == "num_iterations" ? o.num_iterations : o.num_threads) = it.value().get<int>();
       } else if (key == "covariance") {
         if (!it.value().is_boolean()) doc.Fail(ptr, "\"covariance\" must be true or false");

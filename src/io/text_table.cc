@@ -43,7 +43,8 @@ double ParseNumber(const std::string& path, const TableRow& row, int field,
   if (end == text.c_str() || *end != '\0') {
     throw ReadError(path, row.line, "column '" + column + "': '" + text + "' is not a number");
   }
-  if (!std::isfinite(v) || errno == ERANGE) {
+  // ERANGE also flags subnormal results, which are finite and kept.
+  if (!std::isfinite(v)) {
     throw ReadError(path, row.line, "column '" + column + "': '" + text + "' is not finite");
   }
   return v;

@@ -57,6 +57,11 @@ bool CheckStage(const Stage<M>& s, const char* what, std::string* error) {
       return false;
     }
   }
+  std::string why;
+  if (!s.model->CheckParams(s.params.data(), &why)) {
+    *error = std::string(what) + " '" + s.model->name() + "': " + why;
+    return false;
+  }
   return true;
 }
 
@@ -115,6 +120,11 @@ bool ImageChain::ApplyU(const Eigen::Vector3d& Xbar, Eigen::Vector3d* x) const {
   }
   *x = current;
   return true;
+}
+
+bool ImageChain::InFront(const Eigen::Vector3d& Xbar) const {
+  Eigen::Vector3d x;
+  return ApplyU(Xbar, &x) && F_.model->InFront(F_.params.data(), x);
 }
 
 bool ImageChain::ProjectIdeal(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const {
@@ -305,7 +315,13 @@ bool ImageToObjectAtHeight(const ImageChain& chain, const Eigen::Vector2d& xpk, 
       }
     }
     const double scale = 1.0 + X.head<2>().norm();
-    if (!accepted) return r.norm() <= 1e-9 * (1.0 + xpk.norm()) ? (*Xbar = X, true) : false;
+    // No step lowers the residual: converged if the Newton step is at the
+    // rounding level of the coordinates, a failure otherwise.
+    if (!accepted) {
+      if (step.norm() > 1e-11 * scale) return false;
+      *Xbar = X;
+      return true;
+    }
     if ((lambda * step).norm() <= 1e-13 * scale) {
       *Xbar = X;
       return true;

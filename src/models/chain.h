@@ -106,6 +106,8 @@ class ImageChain {
   bool Correct(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk) const;       // G
   bool Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) const;     // G∘F∘U
 
+  // Whether X̄ lies in front of the sensor (TakingModel::InFront after U).
+  bool InFront(const Eigen::Vector3d& Xbar) const;
   // F∘U with derivatives up to `order` (kSecond also fills H, R and ξ terms).
   bool EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d) const;
   // G∘F∘U with derivatives up to `order`.

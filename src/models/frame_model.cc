@@ -36,6 +36,25 @@ bool FrameModel::ProjectionCentre(const double* params, Eigen::Vector3d* eye,
   return true;
 }
 
+bool FrameModel::InFront(const double* params, const Eigen::Vector3d& x) const {
+  double d[3];
+  FrameKernel::ImageVector(params, x.data(), d);
+  return d[2] < 0.0;
+}
+
+bool FrameModel::CheckParams(const double* p, std::string* error) const {
+  if (!(p[FrameKernel::kC] > 0.0)) {
+    *error = "principal distance c must be > 0, got " + std::to_string(p[FrameKernel::kC]);
+    return false;
+  }
+  const double n2 = p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6];
+  if (!(n2 > 0.0)) {
+    *error = "the rotation quaternion must not be zero";
+    return false;
+  }
+  return true;
+}
+
 bool FrameModel::ProjectWithJacobians(const double* p, const double* x, double* xp, double* F_x,
                                       double* F_p) {
   using FK = FrameKernel;
@@ -76,9 +95,9 @@ bool FrameModel::ProjectWithJacobians(const double* p, const double* x, double* 
   dh_dq.rightCols<3>() = -2.0 * Delta * u.transpose() +
                          2.0 * u.dot(Delta) * Eigen::Matrix3d::Identity() +
                          2.0 * u * Delta.transpose() + 2.0 * w * Delta_cross;
-  const Eigen::Vector4d q(w, qx, qy, qz);
-  const Eigen::Matrix<double, 3, 4> dd_dq = (dh_dq - 2.0 * d * q.transpose()) / n2;
-  Fp.block<2, 4>(0, FK::kQw) = A * dd_dq;
+  // ∂d/∂q = (∂h/∂q − 2 d qᵀ)/|q|², and A·d = 0 (x' does not change when d
+  // is scaled), so the second term drops out of ∂x'/∂q.
+  Fp.block<2, 4>(0, FK::kQw) = (A * dh_dq) / n2;
   Fp(0, FK::kC) = -d[0] * inv_xi;
   Fp(1, FK::kC) = -d[1] * inv_xi;
   Fp(0, FK::kXpH) = 1.0;

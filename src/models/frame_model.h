@@ -91,6 +91,10 @@ class FrameModel final : public TakingModel {
                 TakingDerivatives* d) const override;
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;
+  // ξ < 0: the camera looks along −z'.
+  bool InFront(const double* params, const Eigen::Vector3d& x) const override;
+  // c > 0 and a non-zero quaternion.
+  bool CheckParams(const double* params, std::string* error) const override;
 
   // x', F_x (2×3) and F_p (2×10) in closed form, into caller storage
   // (row-major): the universal residual's parameter Jacobian.

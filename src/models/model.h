@@ -85,6 +85,9 @@ class Model {
   int ParamIndex(const std::string& name) const;
   // The defaults, in order.
   std::vector<double> DefaultParams() const;
+  // Whether parameter values lie in the model's domain (beyond finiteness,
+  // which the chain checks); says why not in *error.
+  virtual bool CheckParams(const double* params, std::string* error) const { return true; }
   // Offsets of parameter runs [i, i+4) that are unit quaternions (qw qx qy qz,
   // Ceres order): the solver keeps them on ceres::QuaternionManifold.
   // By default: every run named qw qx qy qz.
@@ -156,6 +159,9 @@ class TakingModel : public Model {
   // Value and derivatives up to `order`. With kSecond also ξ and R_F.
   virtual bool Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
                         TakingDerivatives* d) const = 0;
+  // Whether x lies in front of the sensor (a frame camera: ξ < 0). Image
+  // footprints use it to refuse the backward continuation of rays.
+  virtual bool InFront(const double* params, const Eigen::Vector3d& x) const { return true; }
   // Projection centre (the viewpoint handed to eye-dependent U) in x (m) and
   // its Jacobian w.r.t. this model's parameters (3 × num_params). A model
   // without a single centre (pushbroom) returns the centre of its image.

@@ -235,7 +235,8 @@ bool FootprintBox(const ImageChain& chain, const Eigen::Vector4d& extent, double
       for (int j = 0; j < 3; ++j) {
         if (i == 1 && j == 1) continue;
         Eigen::Vector3d X;
-        if (!ImageToObjectAtHeight(chain, Eigen::Vector2d(xs[i], ys[j]), h, start, &X)) {
+        if (!ImageToObjectAtHeight(chain, Eigen::Vector2d(xs[i], ys[j]), h, start, &X) ||
+            !chain.InFront(X)) {
           return false;
         }
         b.Extend(X);

@@ -139,7 +139,8 @@ TableErrorSample MeasureTableError(const SegmentTable& table, const ImageChain& 
 // The object-space box an image sees: the image extent [xmin, ymin, xmax,
 // ymax] (observed units) mapped through the inverse chain onto the planes
 // X̄3 = height_min and X̄3 = height_max (corners and edge midpoints), starting
-// Newton from `start`. False if the inverse fails at any of them.
+// Newton from `start`. False if the inverse fails at any of them or lands
+// behind the sensor (the height range is not in view).
 bool FootprintBox(const ImageChain& chain, const Eigen::Vector4d& extent, double height_min,
                   double height_max, const Eigen::Vector3d& start, Box* box);
 
