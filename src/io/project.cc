@@ -345,16 +345,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   project.path = path;
   const json& root = doc.root();
   if (!root.is_object()) doc.Fail("", "a project must be a JSON object");
-  CheckKeys(doc, root, "",
-            {"uniat_project", "description", "angle_unit", "object_system", "height_range", "segments",
-             "cameras", "images", "points", "observations", "control", "gnss", "attitude", "adjustment"},
-            "project");
   if (!root.contains("uniat_project")) {
     doc.Fail("", "missing \"uniat_project\": 1 (is this a uniat project file?)");
   }
   if (!root["uniat_project"].is_number_integer() || root["uniat_project"].get<int64_t>() != 1) {
     doc.Fail("/uniat_project", "unsupported project version (this uniat reads version 1)");
   }
+  CheckKeys(doc, root, "",
+            {"uniat_project", "description", "angle_unit", "object_system", "height_range", "segments",
+             "cameras", "images", "points", "observations", "control", "gnss", "attitude", "adjustment"},
+            "project");
   if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
   if (!root["angle_unit"].is_string() ||
       !ParseAngleUnit(root["angle_unit"].get<std::string>(), &project.angle_unit)) {

@@ -101,9 +101,10 @@ void QuaternionFromOmegaPhiKappa(const T& omega, const T& phi, const T& kappa, T
   QuaternionFromRotation(R, q);
 }
 
-// ω φ κ (rad) of a rotation: φ = asin(r13) ∈ [−π/2, π/2], ω = atan2(−r23, r33),
-// κ = atan2(−r12, r11). At φ = ±π/2 (gimbal lock) only ω ± κ is defined:
-// κ is then set to 0 and ω carries the rotation.
+// ω φ κ (rad) of a rotation: φ ∈ [−π/2, π/2] (sin φ = r13), κ = atan2(−r12,
+// r11), ω from the rest. At φ = ±π/2 (gimbal lock) only ω ± κ is defined;
+// exactly there (cos φ < 1e-14) κ = 0 and ω carries the rotation, and the
+// angles returned rebuild R to rounding everywhere.
 void OmegaPhiKappaFromRotation(const double* R, double* omega, double* phi, double* kappa);
 void OmegaPhiKappaFromQuaternion(const double* q, double* omega, double* phi, double* kappa);
 

@@ -412,8 +412,9 @@ TEST(ParseProjectErrors, UnknownModelNames) {
                            "  \"object_system\": [{\"model\": \"identity\"},\n"
                            "    {\"model\": \"mercator\"}],\n  \"height_range\""),
                       "\"mercator\"", "unknown object transform 'mercator'"));
+  // A misspelt key is named itself (not silently ignored).
   EXPECT_TRUE(FailsAt(Edit(kBase, "{\"model\": \"brown\",", "{\"modl\": \"brown\","), "\"modl\"",
-                      "missing \"model\""));
+                      "unknown correction key \"modl\""));
   EXPECT_TRUE(FailsAt(Edit(kBase, "\"model\": \"frame\"", "\"model\": \"\""), "\"model\": \"\"",
                       "\"model\" must be a non-empty string"));
 }
@@ -507,6 +508,8 @@ TEST(ParseProjectErrors, UnknownCamera) {
                       "\"nikon\"", "image '2': unknown camera 'nikon'"));
   EXPECT_TRUE(FailsAt(Edit(kBase, "    {\"id\": \"2\",\n     \"camera\": \"cam\",",
                            "    {\"id\": \"2\",\n     \"kamera\": \"cam\","),
+                      "\"kamera\"", "unknown image key \"kamera\""));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "    {\"id\": \"2\",\n     \"camera\": \"cam\",", "    {\"id\": \"2\","),
                       "{\"id\": \"2\"", "missing \"camera\""));
 }
 
@@ -557,9 +560,9 @@ TEST(ParseProjectErrors, BadSegmentsSettings) {
   EXPECT_TRUE(FailsAt(with("\"tolerance\": -1e-3"), "\"tolerance\"", "tolerance must be > 0"));
   EXPECT_TRUE(FailsAt(with("\"tolerance\": \"1\""), "\"tolerance\"", "tolerance must be a number"));
   EXPECT_TRUE(FailsAt(with("\"max_segments\": 0"), "\"max_segments\"",
-                      "max_segments must be a positive integer"));
+                      "max_segments must be an integer in [1, 1000000]"));
   EXPECT_TRUE(FailsAt(with("\"max_segments\": 2.5"), "\"max_segments\"",
-                      "max_segments must be a positive integer"));
+                      "max_segments must be an integer in [1, 1000000]"));
   EXPECT_TRUE(FailsAt(with("\"verify_scale\": 5"), "\"verify_scale\"",
                       "verify_scale must lie in [1, 4]"));
   EXPECT_TRUE(FailsAt(with("\"verify_scale\": 0.5"), "\"verify_scale\"",
