@@ -1,0 +1,376 @@
+// Segment tables (segment_table.h): a digital aerial camera's footprint box,
+// one segment for a cartesian frame image, several for frame ∘
+// curvature-refraction on an exaggerated sphere, the tolerance held at points
+// the builder never sampled, lookup, limits and option checks.
+
+#include "models/segment_table.h"
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "models/affine_correction.h"
+#include "models/curvature_refraction_transform.h"
+#include "models/frame_model.h"
+#include "models/helmert_transform.h"
+#include "test_util.h"
+
+namespace uniat::models {
+namespace {
+
+// c = 10000 px, image ±5000 × ±3500 px, 1500 m above ground, heights 0..300 m.
+const Eigen::Vector4d kExtent(-5000.0, -3500.0, 5000.0, 3500.0);
+const Eigen::Vector3d kEye(2000.0, 3000.0, 1500.0);
+constexpr double kHeightMin = 0.0, kHeightMax = 300.0;
+
+std::vector<double> FrameParams() {
+  double q[4];
+  QuaternionFromOmegaPhiKappa(0.02, -0.015, 0.5, q);
+  return {kEye[0], kEye[1], kEye[2], q[0], q[1], q[2], q[3], 10000.0, 1.5, -2.5};
+}
+
+ImageChain Chain(std::vector<Stage<ObjectTransform>> U,
+                 std::vector<Stage<ImageCorrection>> G = {}) {
+  ImageChain chain(std::move(U), {std::make_shared<FrameModel>(), FrameParams()}, std::move(G));
+  std::string error;
+  EXPECT_TRUE(chain.Check(&error)) << error;
+  return chain;
+}
+
+// Curvature on a sphere of 2e5 m (32× the earth's curvature) and refraction
+// k = 1e-4: needs several segments at 1e-3 px.
+ImageChain CurvRefChain(double R = 2e5, double k = 1e-4,
+                        std::vector<Stage<ImageCorrection>> G = {}) {
+  return Chain({{std::shared_ptr<const ObjectTransform>(MakeCurvatureRefractionTransform()),
+                 {kEye[0] + 800.0, kEye[1] - 600.0, R, k}}},
+               std::move(G));
+}
+
+Box Footprint(const ImageChain& chain, const Eigen::Vector4d& extent = kExtent) {
+  Box box;
+  EXPECT_TRUE(FootprintBox(chain, extent, kHeightMin, kHeightMax,
+                           Eigen::Vector3d(kEye[0], kEye[1], 0.0), &box));
+  return box;
+}
+
+SegmentTable BuildTable(const ImageChain& chain, const Box& box, const SegmentTableOptions& o) {
+  SegmentTable table;
+  std::string error;
+  EXPECT_TRUE(SegmentTable::Build(chain, box, o, &table, &error)) << error;
+  return table;
+}
+
+std::vector<Eigen::Vector3d> RandomPoints(const Box& box, int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d X;
+    for (int a = 0; a < 3; ++a) X[a] = box.lo[a] + u(rng) * (box.hi[a] - box.lo[a]);
+    out.push_back(X);
+  }
+  return out;
+}
+
+TEST(FootprintBox, CoversTheImageAtBothHeights) {
+  const ImageChain chain = Chain({});
+  const Box box = Footprint(chain);
+  EXPECT_EQ(box.lo[2], kHeightMin);
+  EXPECT_EQ(box.hi[2], kHeightMax);
+  // 1500 m above a ground at 0..300 m with tan(half angles) 0.5 and 0.35 and
+  // κ = 0.5 rad: about 1.6 × 1.5 km at the ground, not more than 2 km.
+  EXPECT_GT(box.size()[0], 1000.0);
+  EXPECT_LT(box.size()[0], 2000.0);
+  EXPECT_GT(box.size()[1], 1000.0);
+  EXPECT_LT(box.size()[1], 2000.0);
+  // Every corner and edge midpoint of the image, at both heights, lies in
+  // the box, and the box is no larger than they are.
+  Box hull = Box::Empty();
+  for (double x : {kExtent[0], 0.0, kExtent[2]}) {
+    for (double y : {kExtent[1], 0.0, kExtent[3]}) {
+      for (double h : {kHeightMin, kHeightMax}) {
+        Eigen::Vector3d X;
+        ASSERT_TRUE(ImageToObjectAtHeight(chain, Eigen::Vector2d(x, y), h, box.centre(), &X));
+        // In the box up to the inverse's convergence (1e-6 m, the
+        // ImageToObjectAtHeight test): FootprintBox started elsewhere.
+        EXPECT_TRUE((X.array() >= box.lo.array() - 1e-6).all() &&
+                    (X.array() <= box.hi.array() + 1e-6).all())
+            << X.transpose();
+        hull.Extend(X);
+        Eigen::Vector2d xp;
+        ASSERT_TRUE(chain.Project(X, &xp));
+        EXPECT_LE((xp - Eigen::Vector2d(x, y)).norm(), 1e-6);  // Newton's residual
+      }
+    }
+  }
+  EXPECT_LE((hull.lo - box.lo).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LE((hull.hi - box.hi).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(FootprintBox, FailsWhereTheInverseFails) {
+  // A vertical camera and the plane through its centre.
+  const ImageChain chain({}, {std::make_shared<FrameModel>(), {0, 0, 1000, 1, 0, 0, 0, 100, 0, 0}},
+                         {});
+  Box box;
+  EXPECT_FALSE(FootprintBox(chain, kExtent, 0.0, 1000.0, Eigen::Vector3d::Zero(), &box));
+}
+
+TEST(Box, Basics) {
+  Box b = Box::Empty();
+  EXPECT_TRUE(b.IsEmpty());
+  b.Extend(Eigen::Vector3d(1, 2, 3));
+  EXPECT_FALSE(b.IsEmpty());
+  b.Extend(Eigen::Vector3d(-1, 4, 3));
+  EXPECT_EQ(b.lo, Eigen::Vector3d(-1, 2, 3));
+  EXPECT_EQ(b.hi, Eigen::Vector3d(1, 4, 3));
+  EXPECT_EQ(b.centre(), Eigen::Vector3d(0, 3, 3));
+  EXPECT_EQ(b.size(), Eigen::Vector3d(2, 2, 0));
+  EXPECT_TRUE(b.Contains(Eigen::Vector3d(1, 2, 3)));  // faces included
+  EXPECT_FALSE(b.Contains(Eigen::Vector3d(1, 2, 3.0000001)));
+}
+
+TEST(SegmentTable, CartesianFrameImageNeedsOneSegment) {
+  for (bool helmert : {false, true}) {
+    std::vector<Stage<ObjectTransform>> U;
+    if (helmert) {
+      U.push_back({std::shared_ptr<const ObjectTransform>(MakeHelmertTransform()),
+                   {10.0, -20.0, 5.0, 1.0002, 0.01, -0.02, 0.3}});
+    }
+    const ImageChain chain = Chain(std::move(U));
+    const Box box = Footprint(chain);
+    SegmentTableOptions options;
+    options.tolerance = 1e-6;  // far tighter than any camera needs: still one
+    const SegmentTable table = BuildTable(chain, box, options);
+    EXPECT_EQ(table.num_segments(), 1) << (helmert ? "helmert" : "identity");
+    EXPECT_EQ(table.stats().num_segments, 1);
+    EXPECT_EQ(table.stats().depth, 0);
+    EXPECT_TRUE(table.stats().met_tolerance);
+    EXPECT_FALSE(table.segment(0).has_R);
+    // Rounding only (terms of ~5000 px): the rigid solution.
+    EXPECT_LE(table.stats().max_error, 1e-9);
+    const TableErrorSample e = MeasureTableError(table, chain, box, 3000, 123);
+    EXPECT_EQ(e.count, 3000);
+    EXPECT_LE(e.max_error, 1e-9);
+  }
+}
+
+TEST(SegmentTable, CurvatureRefractionNeedsSeveralSegmentsAndMeetsTheTolerance) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;  // px
+  const SegmentTable table = BuildTable(chain, box, options);
+  const SegmentTableStats& s = table.stats();
+  std::cout << "curvature-refraction (R = 2e5 m): " << s.num_segments << " segments, depth "
+            << s.depth << ", sampled max error " << s.max_error << " px\n";
+  EXPECT_GT(table.num_segments(), 1);
+  EXPECT_EQ(s.num_segments, table.num_segments());
+  EXPECT_TRUE(s.met_tolerance);
+  EXPECT_LE(s.max_error, options.tolerance);
+  EXPECT_GT(s.max_error, 0.0);
+  EXPECT_EQ(s.skipped_samples, 0);
+  EXPECT_GE(s.rigorous_evaluations, table.num_segments() * (27 + options.random_samples));
+  EXPECT_EQ(table.tolerance(), options.tolerance);
+  EXPECT_EQ(table.box().lo, box.lo);
+  EXPECT_EQ(table.box().hi, box.hi);
+  EXPECT_GE(table.memory_bytes(), table.num_segments() * sizeof(TaylorSegment));
+
+  // At points the builder never sampled (another generator and seed): the
+  // builder verified each segment over a 1.25× enlarged box, so the
+  // tolerance holds throughout its own box.
+  const TableErrorSample e = MeasureTableError(table, chain, box, 4000, 20240611);
+  EXPECT_EQ(e.count, 4000);
+  EXPECT_LT(e.max_error, options.tolerance);
+  EXPECT_LE(e.rms_error, e.max_error);
+  EXPECT_GT(e.rms_error, 0.0);
+}
+
+TEST(SegmentTable, OneSegmentWouldNotDo) {
+  // The same chain with a single segment (no splitting allowed) misses the
+  // tolerance, so the splitting above is needed, not incidental.
+  const ImageChain chain = CurvRefChain();
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  options.max_segments = 1;
+  const SegmentTable table = BuildTable(chain, Footprint(chain), options);
+  EXPECT_EQ(table.num_segments(), 1);
+  EXPECT_FALSE(table.stats().met_tolerance);
+  EXPECT_GT(table.stats().max_error, options.tolerance);
+}
+
+TEST(SegmentTable, LookupFindsTheSegmentWhoseBoxContainsThePoint) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  const SegmentTable table = BuildTable(chain, box, options);
+  ASSERT_GT(table.num_segments(), 4);
+  // The leaves tile the box: their volumes add up, each centre in its box.
+  double volume = 0.0;
+  for (int i = 0; i < table.num_segments(); ++i) {
+    const Box& b = table.segment_box(i);
+    volume += b.size().prod();
+    EXPECT_TRUE(b.Contains(table.segment(i).Xbar0));
+    EXPECT_TRUE(table.segment(i).valid);
+    EXPECT_EQ(table.FindIndex(b.centre()), i);
+  }
+  EXPECT_NEAR(volume, box.size().prod(), 1e-9 * box.size().prod());
+  for (const Eigen::Vector3d& X : RandomPoints(box, 2000, 5)) {
+    const int i = table.FindIndex(X);
+    ASSERT_GE(i, 0);
+    ASSERT_LT(i, table.num_segments());
+    EXPECT_TRUE(table.segment_box(i).Contains(X)) << X.transpose();
+    EXPECT_EQ(&table.Find(X), &table.segment(i));
+    Eigen::Vector2d a, b;
+    ASSERT_TRUE(table.ProjectIdeal(X, &a));
+    ASSERT_TRUE(table.segment(i).Evaluate(X, &b));
+    EXPECT_EQ(a, b);
+  }
+  // A point a little outside the box gets a leaf along the tree (here the
+  // corner leaf), whose form still holds within the tolerance there: each
+  // leaf is verified over its box enlarged 1.25×, i.e. 12.5% of its size
+  // beyond each face; 10% beyond the corner is inside that.
+  const int corner = table.FindIndex(box.hi);
+  const Eigen::Vector3d outside = box.hi + 0.1 * table.segment_box(corner).size();
+  EXPECT_EQ(table.FindIndex(outside), corner);
+  Eigen::Vector2d form, rigorous;
+  ASSERT_TRUE(table.ProjectIdeal(outside, &form));
+  ASSERT_TRUE(chain.ProjectIdeal(outside, &rigorous));
+  EXPECT_LT((form - rigorous).norm(), options.tolerance);
+}
+
+TEST(SegmentTable, TighterToleranceGivesMoreSegments) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  int previous = 0;
+  for (double tolerance : {1e-1, 1e-2, 1e-3, 3e-4}) {
+    SegmentTableOptions options;
+    options.tolerance = tolerance;
+    const SegmentTable table = BuildTable(chain, box, options);
+    std::cout << "tolerance " << tolerance << " px: " << table.num_segments() << " segments\n";
+    EXPECT_TRUE(table.stats().met_tolerance) << tolerance;
+    EXPECT_GT(table.num_segments(), previous) << tolerance;
+    previous = table.num_segments();
+  }
+}
+
+TEST(SegmentTable, ToleranceIsInObservedUnits) {
+  // An affine G that scales by 10 (observed units 10× finer than camera
+  // units): the same tolerance is 10× tighter on x', so more segments.
+  const std::vector<Stage<ImageCorrection>> G = {
+      {std::make_shared<AffineCorrection>(), {0.0, 10.0, 0.0, 0.0, 0.0, 10.0}}};
+  const ImageChain plain = CurvRefChain();
+  const ImageChain scaled = CurvRefChain(2e5, 1e-4, G);
+  const Box box = Footprint(plain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  const SegmentTable a = BuildTable(plain, box, options);
+  const SegmentTable b = BuildTable(scaled, box, options);
+  EXPECT_GT(b.num_segments(), a.num_segments());
+  EXPECT_TRUE(b.stats().met_tolerance);
+  EXPECT_LT(MeasureTableError(b, scaled, box, 2000, 77).max_error, options.tolerance);
+}
+
+TEST(SegmentTable, EarthRadiusFrameImage) {
+  // The real earth (R = 6371 km, k = 1e-4) at 1e-3 px: few segments, and the
+  // tolerance holds at unsampled points.
+  const ImageChain chain = CurvRefChain(6.371e6, 1e-4);
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  const SegmentTable table = BuildTable(chain, box, options);
+  EXPECT_TRUE(table.stats().met_tolerance);
+  std::cout << "curvature-refraction (R = 6371 km): " << table.num_segments() << " segments\n";
+  EXPECT_LT(MeasureTableError(table, chain, box, 2000, 99).max_error, options.tolerance);
+}
+
+TEST(SegmentTable, LimitsAreReported) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-8;
+  options.max_segments = 8;
+  const SegmentTable table = BuildTable(chain, box, options);
+  EXPECT_LE(table.num_segments(), options.max_segments);
+  EXPECT_FALSE(table.stats().met_tolerance);
+  EXPECT_GT(table.stats().max_error, options.tolerance);
+  // min_segment_size stops splitting too.
+  SegmentTableOptions small;
+  small.tolerance = 1e-8;
+  small.min_segment_size = 500.0;  // m
+  const SegmentTable coarse = BuildTable(chain, box, small);
+  EXPECT_FALSE(coarse.stats().met_tolerance);
+  for (int i = 0; i < coarse.num_segments(); ++i) {
+    // A box is split only while its longest side exceeds 500 m.
+    EXPECT_GT(coarse.segment_box(i).size().maxCoeff(), 250.0 - 1e-9);
+  }
+}
+
+TEST(SegmentTableOptions, Check) {
+  std::string error;
+  EXPECT_TRUE(SegmentTableOptions().Check(&error)) << error;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto rejected = [](const SegmentTableOptions& o) {
+    std::string e;
+    const bool ok = o.Check(&e);
+    return !ok && !e.empty();
+  };
+  for (double t : {0.0, -1e-3, nan, inf}) {
+    SegmentTableOptions o;
+    o.tolerance = t;
+    EXPECT_TRUE(rejected(o)) << "tolerance " << t;
+  }
+  for (double v : {0.99, 4.01, nan}) {
+    SegmentTableOptions o;
+    o.verify_scale = v;
+    EXPECT_TRUE(rejected(o)) << "verify_scale " << v;
+  }
+  for (double v : {1.0, 4.0}) {
+    SegmentTableOptions o;
+    o.verify_scale = v;
+    EXPECT_FALSE(rejected(o)) << "verify_scale " << v;
+  }
+  {
+    SegmentTableOptions o;
+    o.random_samples = -1;
+    EXPECT_TRUE(rejected(o));
+    o.random_samples = 0;
+    EXPECT_FALSE(rejected(o));
+  }
+  {
+    SegmentTableOptions o;
+    o.max_segments = 0;
+    EXPECT_TRUE(rejected(o));
+  }
+  for (double m : {0.0, -1.0, nan}) {
+    SegmentTableOptions o;
+    o.min_segment_size = m;
+    EXPECT_TRUE(rejected(o)) << "min_segment_size " << m;
+  }
+}
+
+TEST(SegmentTable, BuildRejectsBadInput) {
+  const ImageChain chain = Chain({});
+  const Box box = Footprint(chain);
+  SegmentTable table;
+  std::string error;
+  SegmentTableOptions bad;
+  bad.tolerance = -1.0;
+  EXPECT_FALSE(SegmentTable::Build(chain, box, bad, &table, &error));
+  EXPECT_NE(error.find("tolerance"), std::string::npos) << error;
+  error.clear();
+  EXPECT_FALSE(SegmentTable::Build(chain, Box::Empty(), SegmentTableOptions(), &table, &error));
+  EXPECT_FALSE(error.empty());
+  Box nan_box = box;
+  nan_box.hi[0] = std::numeric_limits<double>::quiet_NaN();
+  error.clear();
+  EXPECT_FALSE(SegmentTable::Build(chain, nan_box, SegmentTableOptions(), &table, &error));
+  EXPECT_FALSE(error.empty());
+}
+
+}  // namespace
+}  // namespace uniat::models
