@@ -497,11 +497,44 @@ TEST(ImageChain, CheckRejectsBadStages) {
   EXPECT_FALSE(ImageChain({}, {frame, fp}, {{nullptr, {}}}).Check(&error));
   EXPECT_NE(error.find("image correction"), std::string::npos) << error;
 
+  // The models' own domains (CheckParams): a frame needs c > 0 and q ≠ 0.
+  for (double c : {0.0, -120.0}) {
+    std::vector<double> p = fp;
+    p[7] = c;
+    EXPECT_FALSE(ImageChain({}, {frame, p}, {}).Check(&error)) << c;
+    EXPECT_NE(error.find("principal distance c must be > 0"), std::string::npos) << error;
+  }
+  std::vector<double> zero_q = fp;
+  for (int i = 3; i < 7; ++i) zero_q[i] = 0.0;
+  EXPECT_FALSE(ImageChain({}, {frame, zero_q}, {}).Check(&error));
+  EXPECT_NE(error.find("quaternion must not be zero"), std::string::npos) << error;
+  std::vector<double> scaled_q = fp;
+  for (int i = 3; i < 7; ++i) scaled_q[i] *= 3.0;  // any non-zero norm is a rotation
+  EXPECT_TRUE(ImageChain({}, {frame, scaled_q}, {}).Check(&error)) << error;
+
   // An eye-dependent U needs a taking model with a projection centre.
   const auto parallel = std::make_shared<ParallelProjection>();
   EXPECT_TRUE(ImageChain({{Helmert(), kHelmertParams}}, {parallel, {}}, {}).Check(&error)) << error;
   EXPECT_FALSE(ImageChain({{CurvRef(), kCurvRefParams}}, {parallel, {}}, {}).Check(&error));
   EXPECT_NE(error.find("projection centre"), std::string::npos) << error;
+}
+
+TEST(ImageChain, InFront) {
+  // Vertical camera 1500 m above the footprint centre (small tilt): points
+  // below it are in front (ξ < 0), points above behind, through any U.
+  for (UKind kind : kAllKinds) {
+    const TestChain t = MakeTestChain(kind);
+    SCOPED_TRACE(t.name);
+    EXPECT_TRUE(t.chain.InFront(t.centre));
+    EXPECT_TRUE(t.chain.InFront(t.centre + Eigen::Vector3d(400.0, -300.0, 1000.0)));
+    EXPECT_FALSE(t.chain.InFront(t.centre + Eigen::Vector3d(0.0, 0.0, 3000.0)));
+  }
+  // Exactly in the principal plane: neither in front nor projectable.
+  const ImageChain vertical(
+      {}, {std::make_shared<FrameModel>(), {0, 0, 1000, 1, 0, 0, 0, 100, 0, 0}}, {});
+  EXPECT_FALSE(vertical.InFront(Eigen::Vector3d(5.0, 5.0, 1000.0)));
+  EXPECT_TRUE(vertical.InFront(Eigen::Vector3d(5.0, 5.0, 999.0)));
+  EXPECT_FALSE(vertical.InFront(Eigen::Vector3d(5.0, 5.0, 1001.0)));
 }
 
 // ---------------------------------------------------------------------------

@@ -257,6 +257,31 @@ TEST(FrameModel, UndefinedOnlyInThePrincipalPlane) {
   EXPECT_NEAR(d.xi, -1000.0, 1e-12);
 }
 
+TEST(FrameModel, InFrontAndCheckParams) {
+  // ξ < 0 in front (the camera looks along −z'); an oblique camera too.
+  const FrameModel F;
+  const std::vector<double> vertical = {0, 0, 1000, 1, 0, 0, 0, 100, 0, 0};
+  EXPECT_TRUE(F.InFront(vertical.data(), Eigen::Vector3d(300, -200, 0)));
+  EXPECT_FALSE(F.InFront(vertical.data(), Eigen::Vector3d(300, -200, 1000)));  // ξ = 0
+  EXPECT_FALSE(F.InFront(vertical.data(), Eigen::Vector3d(300, -200, 1200)));
+  // φ = 60°: the optical axis (−z' in the object system: −(r13, r23, r33)).
+  const std::vector<double> oblique = FrameParamsFromOpk({0, 0, 1000, 0.0, 1.047, 0.0, 100, 0, 0});
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R;
+  RotationFromQuaternion(oblique.data() + 3, R.data());
+  const Eigen::Vector3d axis = -R.col(2);
+  EXPECT_TRUE(F.InFront(oblique.data(), Eigen::Vector3d(0, 0, 1000) + 500.0 * axis));
+  EXPECT_FALSE(F.InFront(oblique.data(), Eigen::Vector3d(0, 0, 1000) - 500.0 * axis));
+  std::string error;
+  EXPECT_TRUE(F.CheckParams(vertical.data(), &error)) << error;
+  std::vector<double> p = vertical;
+  p[7] = -100.0;
+  EXPECT_FALSE(F.CheckParams(p.data(), &error));
+  EXPECT_FALSE(error.empty());
+  p = vertical;
+  p[3] = 0.0;
+  EXPECT_FALSE(F.CheckParams(p.data(), &error));
+}
+
 TEST(FrameModel, ProjectionCentre) {
   const FrameCase f = FrameCases(testing::LoadVectors("frame.json"))[5];
   const FrameModel analytic;

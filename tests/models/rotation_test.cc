@@ -174,6 +174,18 @@ TEST(Rotation, OmegaPhiKappaRoundTripGeneral) {
   }
 }
 
+TEST(Rotation, OmegaPhiKappaRebuildsAnyRotation) {
+  // Every rotation, 180° ones included (TestRotations), has ω φ κ that
+  // rebuild it to rounding; φ ∈ [−π/2, π/2].
+  for (const Eigen::Matrix3d& R0 : TestRotations(18)) {
+    const Matrix3r R = R0;
+    double o, p, k;
+    OmegaPhiKappaFromRotation(R.data(), &o, &p, &k);
+    EXPECT_LE(std::abs(p), kPi / 2);
+    EXPECT_TRUE(MatrixNear(FromOpk(o, p, k), R, 0.0, 1e-14)) << "R =\n" << R;
+  }
+}
+
 TEST(Rotation, OmegaPhiKappaFromQuaternion) {
   const double omega = 0.2, phi = -0.4, kappa = 2.9;
   Eigen::Vector4d q;
@@ -195,9 +207,10 @@ TEST(Rotation, OmegaPhiKappaRoundTripNearGimbalLock) {
   // Close range: φ at and near ±90°. Only ω ± κ is defined at the lock, so
   // the check is on the rotation, which must come back to rounding: the
   // angles of a double rotation matrix determine it to ~1e-16, and the
-  // vectors have cases within 0.006° of ±90°.
+  // vectors have cases within 0.006° of ±90°. (φ = asin(r13) loses half the
+  // digits here: up to 1e-8 at δ ≈ 1e-8.)
   for (double sign : {1.0, -1.0}) {
-    for (double delta : {1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 0.0}) {
+    for (double delta : {1e-2, 1e-4, 1e-6, 1e-7, 1e-8, 3e-8, 1e-9, 1e-10, 1e-12, 1e-15, 0.0}) {
       for (double omega : {-2.5, 0.27, 1.3}) {
         for (double kappa : {-1.1, 0.0, 2.9}) {
           const double phi = sign * (kPi / 2 - delta);
@@ -206,9 +219,9 @@ TEST(Rotation, OmegaPhiKappaRoundTripNearGimbalLock) {
           OmegaPhiKappaFromRotation(R.data(), &o, &p, &k);
           ASSERT_TRUE(std::isfinite(o) && std::isfinite(p) && std::isfinite(k));
           EXPECT_LE(std::abs(p), kPi / 2);
-          // 1e-12: ~5000 ulps, far below any photogrammetric need (1e-12 rad
-          // is 1e-8 px at c = 10000 px) and far above rounding.
-          EXPECT_TRUE(MatrixNear(FromOpk(o, p, k), R, 0.0, 1e-12))
+          // 1e-14: ~50 ulps of entries <= 1, rounding (at δ = 1e-15 the lock
+          // branch drops ~cos φ = 1e-15 from R).
+          EXPECT_TRUE(MatrixNear(FromOpk(o, p, k), R, 0.0, 1e-14))
               << "phi = " << sign << "(pi/2 - " << delta << "), omega " << omega << ", kappa "
               << kappa << " -> " << o << " " << p << " " << k;
         }

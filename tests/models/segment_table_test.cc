@@ -119,6 +119,55 @@ TEST(FootprintBox, FailsWhereTheInverseFails) {
   EXPECT_FALSE(FootprintBox(chain, kExtent, 0.0, 1000.0, Eigen::Vector3d::Zero(), &box));
 }
 
+ImageChain TiltedChain(double omega) {
+  double q[4];
+  QuaternionFromOmegaPhiKappa(omega, 0.0, 0.0, q);
+  return ImageChain({}, {std::make_shared<FrameModel>(),
+                         {kEye[0], kEye[1], kEye[2], q[0], q[1], q[2], q[3], 10000.0, 0.0, 0.0}},
+                    {});
+}
+
+TEST(FootprintBox, ObliqueViewBelowTheHorizon) {
+  // Tilted by ω = 0.5 rad: the image's y' edges look at ω ± 19.3° (tan =
+  // 0.35) from the nadir, all below the horizon. Start where the optical
+  // axis R_ω·(0, 0, −1) = (0, sin ω, −cos ω) meets the ground.
+  const double omega = 0.5;
+  const ImageChain chain = TiltedChain(omega);
+  Box box;
+  ASSERT_TRUE(FootprintBox(chain, kExtent, kHeightMin, kHeightMax,
+                           Eigen::Vector3d(kEye[0], kEye[1] + std::tan(omega) * kEye[2], 0.0),
+                           &box));
+  EXPECT_TRUE(chain.InFront(box.centre()));
+}
+
+TEST(FootprintBox, RefusesAViewAboveTheHorizon) {
+  // At ω = 80° the image strip y' ∈ [3000, 3500] px looks 6.7°..9.3° above the
+  // horizon: its rays meet the height planes only on their backward
+  // continuation, behind the camera. Started there, the inverse converges at
+  // every sample point, and only the in-front test can refuse the footprint.
+  const double omega = 1.396;
+  const ImageChain chain = TiltedChain(omega);
+  const Eigen::Vector4d strip(-5000.0, 3000.0, 5000.0, 3500.0);
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R;
+  RotationFromOmegaPhiKappa(omega, 0.0, 0.0, R.data());
+  const Eigen::Vector3d ray = R * Eigen::Vector3d(0.0, 3250.0, -10000.0);  // strip centre
+  ASSERT_GT(ray[2], 0.0);                                                  // upwards
+  const Eigen::Vector3d behind = kEye - kEye[2] / ray[2] * ray;            // at Z = 0
+  Eigen::Vector3d X;
+  ASSERT_TRUE(ImageToObjectAtHeight(chain, Eigen::Vector2d(0.0, 3250.0), 0.0, behind, &X));
+  EXPECT_LE((X - behind).norm(), 1e-6);
+  EXPECT_FALSE(chain.InFront(X));
+  for (double x : {strip[0], strip[2]}) {
+    for (double y : {strip[1], strip[3]}) {
+      for (double h : {kHeightMin, kHeightMax}) {
+        ASSERT_TRUE(ImageToObjectAtHeight(chain, Eigen::Vector2d(x, y), h, behind, &X));
+      }
+    }
+  }
+  Box box;
+  EXPECT_FALSE(FootprintBox(chain, strip, kHeightMin, kHeightMax, behind, &box));
+}
+
 TEST(Box, Basics) {
   Box b = Box::Empty();
   EXPECT_TRUE(b.IsEmpty());

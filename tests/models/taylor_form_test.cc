@@ -353,8 +353,9 @@ TEST(TaylorSegment, ExactFormHoldsBehindTheCamera) {
   ASSERT_TRUE(TaylorSegment::Build(chain, Eigen::Vector3d(0, 0, 0), &seg));
   EXPECT_TRUE(seg.exact);
   EXPECT_DOUBLE_EQ(seg.xi0, -1000.0);
-  for (const Eigen::Vector3d& X : {Eigen::Vector3d(10, -20, 960), Eigen::Vector3d(10, -20, 999.9),
-                                   Eigen::Vector3d(10, -20, 1100), Eigen::Vector3d(-300, 40, 5000)}) {
+  const Eigen::Vector3d points[] = {{10, -20, 960}, {10, -20, 999.9}, {10, -20, 1100},
+                                    {-300, 40, 5000}};
+  for (const Eigen::Vector3d& X : points) {
     Eigen::Vector2d form, rigorous;
     Eigen::Matrix<double, 2, 3> J;
     ASSERT_TRUE(seg.Evaluate(X, &form)) << X.transpose();
