@@ -182,7 +182,9 @@ bool RigorousChainResidual::Evaluate(double const* const* parameters, double* re
     return true;
   }
   models::ChainDerivatives d;
-  if (!chain_->Evaluate(Xbar, models::Order::kFirst, &d)) return false;
+  if (!chain_->Evaluate(Xbar, models::Order::kFirst, &d, models::DerivativeSource::kAutodiff)) {
+    return false;
+  }
   Eigen::Map<Eigen::Vector2d> r(residuals);
   r = sqrt_info_ * (xp_obs_ - d.xpk);
   if (jacobians[0] != nullptr) {

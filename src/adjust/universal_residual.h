@@ -70,7 +70,9 @@ class UniversalResidual final : public ceres::CostFunction {
 };
 
 // The rigorous reference: the same residual and blocks with the chain
-// evaluated directly (no table).
+// evaluated directly (no table) and differentiated by Ceres autodiff
+// throughout (frame: collinearity with Jets), independent of the analytic
+// derivatives the universal residual uses.
 class RigorousChainResidual final : public ceres::CostFunction {
  public:
   RigorousChainResidual(const models::ImageChain* chain, const Eigen::Vector2d& xp_obs,

@@ -1,5 +1,7 @@
 #include "models/affine_correction.h"
 
+#include "models/generated_model.h"
+
 namespace uniat::models {
 
 AffineCorrection::AffineCorrection()
@@ -31,6 +33,26 @@ bool AffineCorrection::Evaluate(const double* p, const Eigen::Vector2d& xp, Orde
   d->G_p(1, 5) = xp[1];
   for (auto& h : d->G_xpxp) h.setZero();
   return true;
+}
+
+namespace {
+
+struct AffineKernel {
+  static constexpr const char* kName = "affine";
+  static constexpr const char* kDescription = "affine image correction";
+  static constexpr int kNumParams = 6;
+  static std::vector<ParamInfo> Params() { return AffineCorrection().params_info(); }
+  template <typename T>
+  static bool Apply(const T* p, const T* xp, T* xpk) {
+    return AffineCorrection::Kernel(p, xp, xpk);
+  }
+};
+
+}  // namespace
+
+bool AffineCorrection::EvaluateAutodiff(const double* params, const Eigen::Vector2d& xp,
+                                        Order order, CorrectionDerivatives* d) const {
+  return GeneratedCorrection<AffineKernel>::EvaluateGenerated(params, xp, order, d);
 }
 
 }  // namespace uniat::models

@@ -26,6 +26,9 @@ class AffineCorrection final : public ImageCorrection {
   // Analytic; the Hessian is identically zero.
   bool Evaluate(const double* params, const Eigen::Vector2d& xp, Order order,
                 CorrectionDerivatives* d) const override;
+  // Generated from Kernel by Jets (the rigorous reference).
+  bool EvaluateAutodiff(const double* params, const Eigen::Vector2d& xp, Order order,
+                        CorrectionDerivatives* d) const override;
 
   template <typename T>
   static bool Kernel(const T* p, const T* xp, T* xpk) {

@@ -149,8 +149,9 @@ bool ImageChain::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) cons
   return ProjectIdeal(Xbar, &xp) && Correct(xp, xpk);
 }
 
-bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
-                               IdealDerivatives* d) const {
+bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
+                               DerivativeSource source) const {
+  const bool autodiff = source == DerivativeSource::kAutodiff;
   if (order == Order::kValue) {
     if (!ApplyU(Xbar, &d->x)) return false;
     return F_.model->Project(F_.params.data(), d->x, &d->xp);
@@ -161,7 +162,10 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
     // Cartesian object system: F alone (the frame solver's hot path).
     TakingDerivatives fd;
     d->x = Xbar;
-    if (!F_.model->Evaluate(F_.params.data(), Xbar, order, &fd)) return false;
+    if (!(autodiff ? F_.model->EvaluateAutodiff(F_.params.data(), Xbar, order, &fd)
+                   : F_.model->Evaluate(F_.params.data(), Xbar, order, &fd))) {
+      return false;
+    }
     d->xp = fd.xp;
     d->K = fd.F_x;
     d->J_p = fd.F_p;
@@ -180,7 +184,10 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
   TransformDerivatives ud;
   for (size_t s = 0; s < U_.size(); ++s) {
     const auto& stage = U_[s];
-    if (!stage.model->Evaluate(stage.params.data(), eye_.data(), x, order, &ud)) return false;
+    if (!(autodiff ? stage.model->EvaluateAutodiff(stage.params.data(), eye_.data(), x, order, &ud)
+                   : stage.model->Evaluate(stage.params.data(), eye_.data(), x, order, &ud))) {
+      return false;
+    }
     // Hessian first: it needs the previous Jacobian.
     if (second) {
       std::array<Eigen::Matrix3d, 3> H_next;
@@ -202,7 +209,10 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order,
   d->x = x;
 
   TakingDerivatives fd;
-  if (!F_.model->Evaluate(F_.params.data(), x, order, &fd)) return false;
+  if (!(autodiff ? F_.model->EvaluateAutodiff(F_.params.data(), x, order, &fd)
+                 : F_.model->Evaluate(F_.params.data(), x, order, &fd))) {
+    return false;
+  }
   d->xp = fd.xp;
   d->K = fd.F_x * J_U;
   d->J_p = fd.F_x * P_U;
@@ -247,8 +257,9 @@ bool ImageChain::EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* 
   return true;
 }
 
-bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d) const {
-  if (!EvaluateIdeal(Xbar, order, &d->ideal)) return false;
+bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
+                          DerivativeSource source) const {
+  if (!EvaluateIdeal(Xbar, order, &d->ideal, source)) return false;
   if (order == Order::kValue) return Correct(d->ideal.xp, &d->xpk);
   const bool second = order == Order::kSecond;
 
@@ -262,7 +273,11 @@ bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivat
   CorrectionDerivatives gd;
   for (size_t s = 0; s < G_.size(); ++s) {
     const auto& stage = G_[s];
-    if (!stage.model->Evaluate(stage.params.data(), current, order, &gd)) return false;
+    if (!(source == DerivativeSource::kAutodiff
+              ? stage.model->EvaluateAutodiff(stage.params.data(), current, order, &gd)
+              : stage.model->Evaluate(stage.params.data(), current, order, &gd))) {
+      return false;
+    }
     if (second) {
       std::array<Eigen::Matrix3d, 2> H_next;
       for (int k = 0; k < 2; ++k) {

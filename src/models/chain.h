@@ -64,6 +64,10 @@ struct ChainDerivatives {
   ChainParamJacobian<2> J_p;        // ∂x'_k/∂(all parameters)
 };
 
+// Where the chain takes derivatives from: the models' own (analytic where
+// they have them), or Ceres autodiff throughout (the rigorous reference).
+enum class DerivativeSource { kModel, kAutodiff };
+
 class ImageChain {
  public:
   ImageChain() = default;
@@ -109,9 +113,11 @@ class ImageChain {
   // Whether X̄ lies in front of the sensor (TakingModel::InFront after U).
   bool InFront(const Eigen::Vector3d& Xbar) const;
   // F∘U with derivatives up to `order` (kSecond also fills H, R and ξ terms).
-  bool EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d) const;
+  bool EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
+                     DerivativeSource source = DerivativeSource::kModel) const;
   // G∘F∘U with derivatives up to `order`.
-  bool Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d) const;
+  bool Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
+                DerivativeSource source = DerivativeSource::kModel) const;
   // G at x' with its Jacobian (2×2) and parameter Jacobian (2 × all G
   // parameters, G columns only).
   bool EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, Eigen::Matrix2d* G_xp,

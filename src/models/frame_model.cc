@@ -2,6 +2,8 @@
 
 #include <Eigen/Dense>
 
+#include "models/generated_model.h"
+
 namespace uniat::models {
 
 std::vector<ParamInfo> FrameKernel::Params() {
@@ -34,6 +36,11 @@ bool FrameModel::ProjectionCentre(const double* params, Eigen::Vector3d* eye,
     (*eye_p)(0, 0) = (*eye_p)(1, 1) = (*eye_p)(2, 2) = 1.0;
   }
   return true;
+}
+
+bool FrameModel::EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
+                                  TakingDerivatives* d) const {
+  return GeneratedTakingModel<FrameKernel>::EvaluateGenerated(params, x, order, d);
 }
 
 bool FrameModel::InFront(const double* params, const Eigen::Vector3d& x) const {

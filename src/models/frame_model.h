@@ -89,6 +89,9 @@ class FrameModel final : public TakingModel {
   // Analytic: x', F_x, F_p; with kSecond F_xx, ξ, ξ_x and R_F = 0 exactly.
   bool Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
                 TakingDerivatives* d) const override;
+  // Generated from FrameKernel by Jets (the rigorous reference).
+  bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
+                        TakingDerivatives* d) const override;
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;
   // ξ < 0: the camera looks along −z'.

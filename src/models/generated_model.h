@@ -92,6 +92,10 @@ class GeneratedTransform : public ObjectTransform {
                 Order order, TransformDerivatives* d) const override {
     return EvaluateGenerated(params, eye, Xbar, order, d);
   }
+  bool EvaluateAutodiff(const double* params, const double* eye, const Eigen::Vector3d& Xbar,
+                        Order order, TransformDerivatives* d) const override {
+    return EvaluateGenerated(params, eye, Xbar, order, d);
+  }
 
   // The generated evaluation, also for models that override Evaluate
   // analytically (their tests compare against it).
@@ -166,6 +170,10 @@ class GeneratedTakingModel : public TakingModel {
 
   bool Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
                 TakingDerivatives* d) const override {
+    return EvaluateGenerated(params, x, order, d);
+  }
+  bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
+                        TakingDerivatives* d) const override {
     return EvaluateGenerated(params, x, order, d);
   }
 
@@ -260,6 +268,10 @@ class GeneratedCorrection : public ImageCorrection {
 
   bool Evaluate(const double* params, const Eigen::Vector2d& xp, Order order,
                 CorrectionDerivatives* d) const override {
+    return EvaluateGenerated(params, xp, order, d);
+  }
+  bool EvaluateAutodiff(const double* params, const Eigen::Vector2d& xp, Order order,
+                        CorrectionDerivatives* d) const override {
     return EvaluateGenerated(params, xp, order, d);
   }
 

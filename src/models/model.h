@@ -125,6 +125,13 @@ class ObjectTransform : public Model {
   // Value and derivatives up to `order`; fields beyond the order are unset.
   virtual bool Evaluate(const double* params, const double* eye, const Eigen::Vector3d& Xbar,
                         Order order, TransformDerivatives* d) const = 0;
+  // The same with derivatives by Ceres autodiff (Jets) even where Evaluate
+  // is analytic: the rigorous reference residual's derivatives.
+  virtual bool EvaluateAutodiff(const double* params, const double* eye,
+                                const Eigen::Vector3d& Xbar, Order order,
+                                TransformDerivatives* d) const {
+    return Evaluate(params, eye, Xbar, order, d);
+  }
 };
 
 // ---------------------------------------------------------------------------
@@ -159,6 +166,11 @@ class TakingModel : public Model {
   // Value and derivatives up to `order`. With kSecond also ξ and R_F.
   virtual bool Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
                         TakingDerivatives* d) const = 0;
+  // The same with derivatives by Ceres autodiff (see ObjectTransform).
+  virtual bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
+                                TakingDerivatives* d) const {
+    return Evaluate(params, x, order, d);
+  }
   // Whether x lies in front of the sensor (a frame camera: ξ < 0). Image
   // footprints use it to refuse the backward continuation of rays.
   virtual bool InFront(const double* params, const Eigen::Vector3d& x) const { return true; }
@@ -186,6 +198,11 @@ class ImageCorrection : public Model {
                      Eigen::Vector2d* xpk) const = 0;
   virtual bool Evaluate(const double* params, const Eigen::Vector2d& xp, Order order,
                         CorrectionDerivatives* d) const = 0;
+  // The same with derivatives by Ceres autodiff (see ObjectTransform).
+  virtual bool EvaluateAutodiff(const double* params, const Eigen::Vector2d& xp, Order order,
+                                CorrectionDerivatives* d) const {
+    return Evaluate(params, xp, order, d);
+  }
 };
 
 }  // namespace uniat::models
