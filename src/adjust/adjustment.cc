@@ -557,7 +557,18 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
 
   int num_equations = 0;
   std::vector<bool> in_problem(num_points, false);
-  for (const Observation& o : block->observations) {
+  // Residual blocks ordered by image, then segment: Ceres evaluates them in
+  // this order, so each image's table stays in cache (DESIGN.md).
+  std::vector<int> order(block->observations.size());
+  std::vector<std::pair<int, int>> keys(block->observations.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Observation& o = block->observations[k];
+    order[k] = static_cast<int>(k);
+    keys[k] = {o.image, universal ? tables.table(o.image).FindIndex(block->points[o.point].Xbar) : 0};
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] < keys[b]; });
+  for (int k : order) {
+    const Observation& o = block->observations[k];
     if (!determined[o.point]) continue;
     const Eigen::Matrix2d sqrt_info = o.sigma.cwiseInverse().asDiagonal();
     models::ImageChain* chain = &block->images[o.image].chain;
