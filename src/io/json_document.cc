@@ -53,7 +53,7 @@ class LineIndexer {
     }
   }
 
-  // Decodes a JSON string as nlohmann does (escapes, \\uXXXX with
+  // Decodes a JSON string as nlohmann does (escapes, \\u and four hex digits with
   // surrogate pairs, to UTF-8), so that keys match their JSON pointers.
   std::string String() {
     std::string out;
