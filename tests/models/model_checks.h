@@ -5,9 +5,10 @@
 // Central differences are an independent but loose reference: their error is
 // truncation O(h²·f''') plus cancellation O(ε·|f|/h), so with the steps the
 // callers choose they agree to ~1e-7..1e-6 relative at best. Jets (tight) pin
-// analytic derivatives elsewhere; these checks catch a generated derivative
-// of the wrong function (a kernel bug the Jets would faithfully reproduce is
-// not caught here either, which is what the reference vectors are for).
+// analytic derivatives elsewhere; these checks catch derivatives that do not
+// belong to the value path (an analytic slip, a wrong seed or column). A
+// wrong kernel, value and derivatives consistently wrong, is what the
+// reference vectors catch.
 //
 // Hessians are checked against central differences of the model's own
 // Jacobian (verified by the first check), which is more accurate than second
