@@ -34,16 +34,20 @@ class BrownCorrection final : public GeneratedCorrection<BrownKernel> {
     d->xpk[1] = xp[1] + yb * radial + p2 * (r2 + 2.0 * yb * yb) + 2.0 * p1 * xy;
     if (order == Order::kValue) return true;
     const double dradial = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);  // ∂radial/∂r²
+    // The distortion's own derivative w.r.t. (x̄, ȳ); ∂/∂x'_H is its negative
+    // (computed directly, not as 1 − G_xp, which would cancel digits).
     const double cross = 2.0 * xy * dradial + 2.0 * p1 * yb + 2.0 * p2 * xb;
-    d->G_xp(0, 0) = 1.0 + radial + 2.0 * xb * xb * dradial + 6.0 * p1 * xb + 2.0 * p2 * yb;
+    const double dxx = radial + 2.0 * xb * xb * dradial + 6.0 * p1 * xb + 2.0 * p2 * yb;
+    const double dyy = radial + 2.0 * yb * yb * dradial + 6.0 * p2 * yb + 2.0 * p1 * xb;
+    d->G_xp(0, 0) = 1.0 + dxx;
     d->G_xp(0, 1) = cross;
     d->G_xp(1, 0) = cross;
-    d->G_xp(1, 1) = 1.0 + radial + 2.0 * yb * yb * dradial + 6.0 * p2 * yb + 2.0 * p1 * xb;
+    d->G_xp(1, 1) = 1.0 + dyy;
     d->G_p.resize(2, BrownKernel::kNumParams);
-    d->G_p(0, 0) = 1.0 - d->G_xp(0, 0);
-    d->G_p(0, 1) = -d->G_xp(0, 1);
-    d->G_p(1, 0) = -d->G_xp(1, 0);
-    d->G_p(1, 1) = 1.0 - d->G_xp(1, 1);
+    d->G_p(0, 0) = -dxx;
+    d->G_p(0, 1) = -cross;
+    d->G_p(1, 0) = -cross;
+    d->G_p(1, 1) = -dyy;
     const double r4 = r2 * r2, r6 = r4 * r2;
     d->G_p(0, 2) = xb * r2;
     d->G_p(0, 3) = xb * r4;
