@@ -42,14 +42,20 @@ uniat_add_test(models registry_test)
 # --- io
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
 # through UNIAT_SOURCE_DIR (io_test_util.h).
-foreach(name text_table_test json_document_test project_test atomic_file_test)
+foreach(name text_table_test json_document_test project_test atomic_file_test
+             bal_test report_test project_writer_test project_adjustment_test)
   uniat_add_test(io ${name})
   target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# Real third-party BAL problems, read from ../shared/data beside the
+# checkout (never copied here); the tests skip where that folder is absent.
+target_compile_definitions(io_bal_test PRIVATE
+  UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
-foreach(name block_test compare_test universal_residual_test adjustment_test)
+foreach(name block_test compare_test universal_residual_test adjustment_test
+             parameter_space_test simulate_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -186,3 +192,166 @@ uniat_cli_test(points_file_missing
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
          "STDERR_REGEX_1=^uniat: [^\n]*/no_points.txt: cannot open the file"
   ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_OUT}/no_points.txt")
+
+# --- cli: adjust, simulate, convert
+# uniat_cli_files_test(<name> CHECKS ... ARGS ...) is uniat_cli_test through
+# cli/run_cli_files.cmake, which also prepares inputs and output folders and
+# checks written files (see its header). A run that must fail gets an
+# existing output folder (KEEP_DIR, holding a marker file) and must leave it
+# exactly as it was. cli/tiny.bal: 4 cameras x 12 points, every point in
+# every camera, BAL's projection + N(0, 0.3 px), start values perturbed.
+set(UNIAT_CLI_FRAME_BLOCK "${PROJECT_SOURCE_DIR}/data/synthetic/frame-block")
+set(UNIAT_CLI_ADJUST_FILES "report.md|report.json|images.txt|points.txt|residuals.txt")
+function(uniat_cli_files_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "CHECKS;ARGS")
+  set(defines "")
+  foreach(check IN LISTS T_CHECKS)
+    list(APPEND defines "-D${check}")
+  endforeach()
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} ${defines} -P "${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_files.cmake"
+            -- $<TARGET_FILE:uniat> ${T_ARGS}
+    WORKING_DIRECTORY "${UNIAT_CLI_OUT}")
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 60)
+endfunction()
+# "a|b" -> "dir/a|dir/b"
+function(uniat_cli_in dir files out)
+  string(REPLACE "|" "|${dir}/" joined "${dir}/${files}")
+  set(${out} "${joined}" PARENT_SCOPE)
+endfunction()
+
+# simulate, then adjust what it wrote (a CTest fixture).
+uniat_cli_files_test(simulate_frame_block
+  CHECKS EXPECT_EXIT=0 STDERR_EMPTY=ON "REMOVE_DIR=${UNIAT_CLI_OUT}/sim5"
+         "STDOUT_REGEX_1=seed 5: 24 images, [0-9]+ points, [0-9]+ observations -> [^\n]*/sim5/project.json\n"
+         "FILES_EXIST=${UNIAT_CLI_OUT}/sim5/project.json|${UNIAT_CLI_OUT}/sim5/observations.txt|${UNIAT_CLI_OUT}/sim5/truth_points.txt"
+         "ABSENT_GLOB=${UNIAT_CLI_OUT}/sim5/*.tmp*"
+  ARGS simulate frame-block "--out=${UNIAT_CLI_OUT}/sim5" --seed=5)
+set_tests_properties(cli.simulate_frame_block PROPERTIES FIXTURES_SETUP uniat_cli_sim5)
+uniat_cli_in("${UNIAT_CLI_OUT}/adjust_sim5" "${UNIAT_CLI_ADJUST_FILES}" files)
+uniat_cli_files_test(adjust_simulated
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_sim5"
+         "STDOUT_REGEX_1=^uniat adjust: 24 images, [0-9]+ points, [0-9]+ observations; universal residual\n"
+         "STDOUT_REGEX_2=Termination: CONVERGENCE"
+         "STDOUT_REGEX_3=\ndatum: control points and projection-centre priors\n"
+         "FILES_EXIST=${files}"
+         "JSON_FILE=${UNIAT_CLI_OUT}/adjust_sim5/report.json" JSON_IMAGES=24
+         "ABSENT_GLOB=${UNIAT_CLI_OUT}/adjust_sim5/*.tmp*"
+  ARGS adjust "${UNIAT_CLI_OUT}/sim5/project.json" "--out=${UNIAT_CLI_OUT}/adjust_sim5")
+uniat_cli_in("${UNIAT_CLI_OUT}/adjust_sim5_rigorous" "${UNIAT_CLI_ADJUST_FILES}" files)
+uniat_cli_files_test(adjust_simulated_rigorous
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_sim5_rigorous"
+         "STDOUT_REGEX_1=observations; rigorous residual\n"
+         "STDOUT_REGEX_2=Termination: CONVERGENCE"
+         "FILES_EXIST=${files}"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/adjust_sim5_rigorous/report.json"
+         "FILE_REGEX=\"residual\": \"rigorous\""
+  ARGS adjust "${UNIAT_CLI_OUT}/sim5/project.json" "--out=${UNIAT_CLI_OUT}/adjust_sim5_rigorous"
+       --residual=rigorous)
+set_tests_properties(cli.adjust_simulated cli.adjust_simulated_rigorous PROPERTIES
+  FIXTURES_REQUIRED uniat_cli_sim5)
+
+# The shipped frame block (data/synthetic/frame-block).
+uniat_cli_in("${UNIAT_CLI_OUT}/adjust_frame_block" "${UNIAT_CLI_ADJUST_FILES}" files)
+uniat_cli_files_test(adjust_frame_block
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_frame_block"
+         "STDOUT_REGEX_1=Termination: CONVERGENCE"
+         "STDOUT_REGEX_2=\ncheck points: 12, RMSE X "
+         "FILES_EXIST=${files}"
+         "JSON_FILE=${UNIAT_CLI_OUT}/adjust_frame_block/report.json" JSON_IMAGES=24
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/adjust_frame_block")
+
+# BAL: adjust it directly, and convert bal -> project -> bal.
+uniat_cli_in("${UNIAT_CLI_OUT}/adjust_tiny_bal" "${UNIAT_CLI_ADJUST_FILES}" files)
+uniat_cli_files_test(adjust_bal
+  CHECKS EXPECT_EXIT=0 STDERR_EMPTY=ON "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_tiny_bal"
+         "STDOUT_REGEX_1=^uniat adjust: 4 images, 12 points, 48 observations; universal residual\n"
+         "STDOUT_REGEX_2=Termination: CONVERGENCE"
+         "FILES_EXIST=${files}"
+         "JSON_FILE=${UNIAT_CLI_OUT}/adjust_tiny_bal/report.json" JSON_IMAGES=4
+  ARGS adjust "${UNIAT_CLI_DATA}/tiny.bal" --input_format=bal "--out=${UNIAT_CLI_OUT}/adjust_tiny_bal")
+uniat_cli_files_test(convert_bal_to_project
+  CHECKS EXPECT_EXIT=0 STDERR_EMPTY=ON "REMOVE_DIR=${UNIAT_CLI_OUT}/tiny_bal_project"
+         "STDOUT_REGEX_1=^wrote [^\n]*/tiny_bal_project\n$"
+         "FILES_EXIST=${UNIAT_CLI_OUT}/tiny_bal_project/project.json|${UNIAT_CLI_OUT}/tiny_bal_project/observations.txt"
+  ARGS convert "${UNIAT_CLI_DATA}/tiny.bal" --input_format=bal --output_format=project
+       "--out=${UNIAT_CLI_OUT}/tiny_bal_project")
+set_tests_properties(cli.convert_bal_to_project PROPERTIES FIXTURES_SETUP uniat_cli_tiny_project)
+uniat_cli_files_test(convert_project_to_bal
+  CHECKS EXPECT_EXIT=0 STDERR_EMPTY=ON "REMOVE=${UNIAT_CLI_OUT}/tiny_roundtrip.bal"
+         "STDOUT_REGEX_1=^wrote [^\n]*/tiny_roundtrip.bal\n$"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/tiny_roundtrip.bal" "FILE_REGEX=^4 12 48\n0 0 "
+         "ABSENT_GLOB=${UNIAT_CLI_OUT}/tiny_roundtrip.bal.tmp*"
+  ARGS convert "${UNIAT_CLI_OUT}/tiny_bal_project/project.json" --input_format=project
+       --output_format=bal "--out=${UNIAT_CLI_OUT}/tiny_roundtrip.bal")
+set_tests_properties(cli.convert_project_to_bal PROPERTIES FIXTURES_REQUIRED uniat_cli_tiny_project)
+
+# Bad flags: exit 1, one line, the output folder untouched.
+uniat_cli_files_test(adjust_without_out
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "STDERR_REGEX_1=^uniat: adjust: --out=DIR is required\n$"
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json")
+uniat_cli_files_test(convert_without_out
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "STDERR_REGEX_1=^uniat: convert: --out is required"
+  ARGS convert "${UNIAT_CLI_DATA}/tiny.bal" --input_format=bal --output_format=project)
+uniat_cli_files_test(adjust_unknown_residual
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_residual"
+         "STDERR_REGEX_1=^uniat: adjust: --residual must be universal or rigorous\n$"
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_residual"
+       --residual=exact)
+uniat_cli_files_test(adjust_unknown_linear_solver
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_solver"
+         "STDERR_REGEX_1=^uniat: adjust: unknown --linear_solver 'magic' \\("
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_solver"
+       --linear_solver=magic)
+uniat_cli_files_test(adjust_unknown_robustify
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_robustify"
+         "STDERR_REGEX_1=^uniat: adjust: --robustify must be none, huber or cauchy\n$"
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_robustify"
+       --robustify=l1)
+uniat_cli_files_test(adjust_unknown_input_format
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_format"
+         "STDERR_REGEX_1=^uniat: --input_format must be project or bal, not 'colmap'\n$"
+  ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_format"
+       --input_format=colmap)
+
+# Bad project inputs: a copy of the frame block with one line edited; exit
+# 1 with one line "file:line: ...", the output folder untouched. Line 6 of
+# observations.txt is "107 CHK1 -2417.29330255 3360.74029178 0.5 0.5".
+foreach(case malformed negative_sigma unknown_image)
+  set(UNIAT_CLI_BAD_${case} "${UNIAT_CLI_OUT}/bad_${case}")
+endforeach()
+uniat_cli_files_test(adjust_malformed_observation
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "COPY_FROM=${UNIAT_CLI_FRAME_BLOCK}" "COPY_TO=${UNIAT_CLI_BAD_malformed}"
+         "EDIT_FILE=${UNIAT_CLI_BAD_malformed}/observations.txt" EDIT_LINE=6
+         "EDIT_TEXT=107 CHK1 -2417.29330255"
+         "KEEP_DIR=${UNIAT_CLI_OUT}/keep_malformed"
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_malformed/observations.txt:6: expected 'image point x y \\[sigma_x sigma_y\\]'\n$"
+  ARGS adjust "${UNIAT_CLI_BAD_malformed}/project.json" "--out=${UNIAT_CLI_OUT}/keep_malformed")
+uniat_cli_files_test(adjust_negative_sigma
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "COPY_FROM=${UNIAT_CLI_FRAME_BLOCK}" "COPY_TO=${UNIAT_CLI_BAD_negative_sigma}"
+         "EDIT_FILE=${UNIAT_CLI_BAD_negative_sigma}/observations.txt" EDIT_LINE=6
+         "EDIT_TEXT=107 CHK1 -2417.29330255 3360.74029178 -0.5 0.5"
+         "KEEP_DIR=${UNIAT_CLI_OUT}/keep_negative_sigma"
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_negative_sigma/observations.txt:6: 'sigma_x' must be > 0, got -0.5\n$"
+  ARGS adjust "${UNIAT_CLI_BAD_negative_sigma}/project.json" "--out=${UNIAT_CLI_OUT}/keep_negative_sigma")
+uniat_cli_files_test(adjust_observation_of_unknown_image
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "COPY_FROM=${UNIAT_CLI_FRAME_BLOCK}" "COPY_TO=${UNIAT_CLI_BAD_unknown_image}"
+         "EDIT_FILE=${UNIAT_CLI_BAD_unknown_image}/observations.txt" EDIT_LINE=6
+         "EDIT_TEXT=999 CHK1 -2417.29330255 3360.74029178 0.5 0.5"
+         "KEEP_DIR=${UNIAT_CLI_OUT}/keep_unknown_image"
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_unknown_image/observations.txt:6: unknown image '999'\n$"
+  ARGS adjust "${UNIAT_CLI_BAD_unknown_image}/project.json" "--out=${UNIAT_CLI_OUT}/keep_unknown_image")
+uniat_cli_files_test(adjust_image_without_observations
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
+         "COPY_FROM=${UNIAT_CLI_FRAME_BLOCK}" "COPY_TO=${UNIAT_CLI_OUT}/bad_image_without_observations"
+         "APPEND_FILE=${UNIAT_CLI_OUT}/bad_image_without_observations/images.txt"
+         "APPEND_TEXT=999 cam 500000 5400000 1600 0 0 0"
+         "KEEP_DIR=${UNIAT_CLI_OUT}/keep_image_without_observations"
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_image_without_observations/(project\\.json|images\\.txt):[0-9]+: image '999' has no observations\n$"
+  ARGS adjust "${UNIAT_CLI_OUT}/bad_image_without_observations/project.json"
+       "--out=${UNIAT_CLI_OUT}/keep_image_without_observations")

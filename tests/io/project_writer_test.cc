@@ -1,0 +1,274 @@
+// io/project_writer.h: WriteProject and WriteTruth.
+//
+// WriteProject followed by ReadProject must give back the block: the same
+// cameras, images, points, observations, control and check points, GNSS
+// priors and start values, to the precision of the files (12 significant
+// digits in the tables, round-trip exact in the JSON). WriteTruth writes the
+// truth tables. Outputs are written atomically (no temporaries left).
+
+#include "io/project_writer.h"
+
+#include <cmath>
+#include <filesystem>
+#include <utility>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "adjust/simulate.h"
+#include "io/bal.h"
+#include "io/project.h"
+#include "io/text_table.h"
+#include "io_test_util.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+using uniat::testing::ReadTextFile;
+using uniat::testing::ScopedTempDir;
+using uniat::testing::WriteTextFile;
+
+// The tables carry 12 significant digits: a value v comes back within
+// 0.5e-11·|v| (half a unit in the 12th digit); 1e-11 relative allows that.
+constexpr double kFileRel = 1e-11;
+
+::testing::AssertionResult NearRel(double a, double b, double rel = kFileRel) {
+  if (std::abs(a - b) <= rel * std::abs(b)) return ::testing::AssertionSuccess();
+  std::ostringstream s;
+  s.precision(17);
+  s << a << " vs " << b << " (rel diff " << std::abs(a - b) / std::abs(b) << ")";
+  return ::testing::AssertionFailure() << s.str();
+}
+
+adjust::FrameBlockOptions SmallOptions() {
+  adjust::FrameBlockOptions o;
+  o.strips = 2;
+  o.images_per_strip = 4;
+  o.tie_points = 120;
+  o.check_points = 4;
+  o.seed = 21;
+  return o;
+}
+
+Eigen::Matrix3d Rotation(const adjust::Image& image) {
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R;
+  models::RotationFromQuaternion(&image.chain.F().params[3], R.data());
+  return R;
+}
+
+TEST(WriteProject, ReadProjectGivesBackTheSimulatedBlock) {
+  const adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  const adjust::Block& a = sim.block;
+  ScopedTempDir dir;
+  WriteProject(dir.path(), a, sim.description);
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"control.txt", "gnss.txt", "images.txt",
+                                                     "observations.txt", "points.txt",
+                                                     "project.json"}));
+  const Project p = ReadProject(dir.File("project.json"));
+  EXPECT_TRUE(p.warnings.empty()) << p.warnings.front();
+  const std::set<std::string> inputs(p.input_files.begin(), p.input_files.end());
+  for (const char* f : {"project.json", "images.txt", "points.txt", "observations.txt",
+                        "control.txt", "gnss.txt"}) {
+    EXPECT_TRUE(inputs.count(dir.File(f))) << f << " is not among the project's inputs";
+  }
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir.File("project.json")));
+  EXPECT_EQ(j["description"], sim.description);
+  const adjust::Block& b = p.block;
+
+  ASSERT_EQ(b.cameras.size(), a.cameras.size());
+  EXPECT_EQ(b.cameras[0].id, a.cameras[0].id);
+  EXPECT_EQ(b.cameras[0].unit, a.cameras[0].unit);
+  EXPECT_EQ(b.cameras[0].extent, a.cameras[0].extent);  // JSON: exact
+  EXPECT_EQ(b.height_min, a.height_min);
+  EXPECT_EQ(b.height_max, a.height_max);
+
+  ASSERT_EQ(b.images.size(), a.images.size());
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const adjust::Image& x = a.images[i];
+    const adjust::Image& y = b.images[i];
+    EXPECT_EQ(y.id, x.id);
+    EXPECT_EQ(y.camera, x.camera);
+    const auto& fx = x.chain.F().params;
+    const auto& fy = y.chain.F().params;
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(NearRel(fy[k], fx[k])) << x.id << " X0+" << k;
+    // ω φ κ in deg with 12 digits: |κ| <= 180° -> 5e-10° = 1e-11 rad; 2e-11
+    // on the rotation matrix.
+    EXPECT_LE((Rotation(y) - Rotation(x)).cwiseAbs().maxCoeff(), 2e-11) << x.id;
+    for (int k = 7; k < 10; ++k) EXPECT_EQ(fy[k], fx[k]) << x.id << ": camera values are JSON";
+    ASSERT_EQ(y.chain.G().size(), 1u);
+    EXPECT_EQ(y.chain.G()[0].params, x.chain.G()[0].params) << x.id;
+  }
+
+  ASSERT_EQ(b.points.size(), a.points.size());
+  int control = 0, check = 0;
+  for (size_t i = 0; i < a.points.size(); ++i) {
+    const adjust::ObjectPoint& x = a.points[i];
+    const adjust::ObjectPoint& y = b.points[i];
+    EXPECT_EQ(y.id, x.id);
+    EXPECT_EQ(y.kind, x.kind) << x.id;
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(NearRel(y.Xbar[k], x.Xbar[k])) << x.id;
+    if (x.kind != adjust::PointKind::kTie) {
+      for (int k = 0; k < 3; ++k) EXPECT_TRUE(NearRel(y.reference[k], x.reference[k])) << x.id;
+    }
+    if (x.kind == adjust::PointKind::kControl) {
+      ++control;
+      EXPECT_EQ(y.sigma, x.sigma) << x.id;  // 0.02 prints exactly
+    }
+    check += x.kind == adjust::PointKind::kCheck ? 1 : 0;
+  }
+  EXPECT_GT(control, 0);
+  EXPECT_EQ(check, 4);
+
+  ASSERT_EQ(b.observations.size(), a.observations.size());
+  for (size_t k = 0; k < a.observations.size(); ++k) {
+    const adjust::Observation& x = a.observations[k];
+    const adjust::Observation& y = b.observations[k];
+    EXPECT_EQ(y.image, x.image) << k;
+    EXPECT_EQ(y.point, x.point) << k;
+    EXPECT_TRUE(NearRel(y.xp[0], x.xp[0])) << k;
+    EXPECT_TRUE(NearRel(y.xp[1], x.xp[1])) << k;
+    EXPECT_EQ(y.sigma, x.sigma) << k;
+    EXPECT_EQ(y.line, static_cast<int>(k) + 2) << "one header line in observations.txt";
+  }
+
+  ASSERT_EQ(b.param_priors.size(), a.param_priors.size());
+  for (size_t k = 0; k < a.param_priors.size(); ++k) {
+    EXPECT_EQ(b.param_priors[k].image, a.param_priors[k].image);
+    EXPECT_EQ(b.param_priors[k].param, a.param_priors[k].param);
+    EXPECT_TRUE(NearRel(b.param_priors[k].value, a.param_priors[k].value)) << k;
+    EXPECT_EQ(b.param_priors[k].sigma, a.param_priors[k].sigma);
+  }
+  EXPECT_TRUE(b.attitude_priors.empty());
+}
+
+TEST(WriteProject, WithoutControlOrPriorsWritesNoSuchTables) {
+  adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  sim.block.param_priors.clear();
+  for (auto& p : sim.block.points) p.kind = adjust::PointKind::kTie;
+  ScopedTempDir dir;
+  WriteProject(dir.path(), sim.block, "ties only");
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"images.txt", "observations.txt",
+                                                     "points.txt", "project.json"}));
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir.File("project.json")));
+  EXPECT_FALSE(j.contains("control"));
+  EXPECT_FALSE(j.contains("gnss"));
+  const Project p = ReadProject(dir.File("project.json"));
+  EXPECT_TRUE(p.block.param_priors.empty());
+  for (const auto& pt : p.block.points) EXPECT_EQ(pt.kind, adjust::PointKind::kTie) << pt.id;
+}
+
+// The gnss table holds X0 Y0 Z0 triples only; other priors cannot be
+// written, and WriteProject says so instead of writing a different problem.
+TEST(WriteProject, RefusesPriorsThatAreNotProjectionCentreTriples) {
+  adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  std::swap(sim.block.param_priors[4], sim.block.param_priors[5]);  // X0 Z0 Y0 of image 1
+  ScopedTempDir dir;
+  EXPECT_THROW(WriteProject(dir.File("out"), sim.block, "x"), std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/project.json")));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/images.txt")));
+}
+
+TEST(WriteProject, RefusesAnIncompleteTripleInsteadOfDroppingIt) {
+  adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  sim.block.param_priors.resize(3 + 2);  // image 0 complete, image 1 X0 Y0 only
+  ScopedTempDir dir;
+  EXPECT_THROW(WriteProject(dir.File("out"), sim.block, "x"), std::runtime_error)
+      << "the X0, Y0 priors of image " << sim.block.images[1].id << " would be lost";
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/project.json")));
+}
+
+// Freedom the block carries (BAL: c, k1, k2 free per camera; a project's
+// free/fixed lists) is part of the problem: written and read back, the
+// block must adjust the same parameters.
+TEST(WriteProject, CameraAndImageFreedomSurviveTheRoundTrip) {
+  adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  sim.block.cameras[0].freedom.free = {"c", "k1"};
+  sim.block.cameras[0].freedom.fixed = {"p1"};
+  sim.block.images[1].freedom.fixed = {"rotation"};
+  ScopedTempDir dir;
+  WriteProject(dir.path(), sim.block, "freedom");
+  const Project p = ReadProject(dir.File("project.json"));
+  EXPECT_EQ(p.block.cameras[0].freedom.free, (std::vector<std::string>{"c", "k1"}));
+  EXPECT_EQ(p.block.cameras[0].freedom.fixed, (std::vector<std::string>{"p1"}));
+  EXPECT_EQ(p.block.images[1].freedom.fixed, (std::vector<std::string>{"rotation"}));
+}
+
+// A BAL problem has no image format (Camera::has_extent false); its project
+// must still be readable (`uniat convert --input_format=bal
+// --output_format=project`, then adjust or convert back).
+TEST(WriteProject, BlockWithoutImageFormatIsReadableAgain) {
+  ScopedTempDir dir;
+  WriteTextFile(dir.File("t.bal"),
+                "2 2 4\n0 0 10 20\n1 0 11 21\n0 1 -5 3\n1 1 -6 4\n"
+                "0.01\n0.02\n0.03\n0.1\n0.2\n-10\n500\n-0.05\n0.01\n"
+                "-0.02\n0.01\n0.05\n-0.5\n0.1\n-11\n510\n0.02\n-0.003\n"
+                "0.5\n-0.4\n1\n-0.6\n0.3\n-1\n");
+  const Project bal = ReadBal(dir.File("t.bal"));
+  WriteProject(dir.File("proj"), bal.block, "converted");
+  Project p;
+  ASSERT_NO_THROW(p = ReadProject(dir.File("proj/project.json")));
+  ASSERT_EQ(p.block.images.size(), 2u);
+  EXPECT_EQ(p.block.cameras[1].freedom.free, (std::vector<std::string>{"c", "k1", "k2"}));
+  for (size_t k = 0; k < bal.block.observations.size(); ++k) {
+    Eigen::Vector2d xa, xb;
+    const auto& o = bal.block.observations[k];
+    ASSERT_TRUE(bal.block.images[o.image].chain.Project(bal.block.points[o.point].Xbar, &xa));
+    ASSERT_TRUE(p.block.images[o.image].chain.Project(p.block.points[o.point].Xbar, &xb));
+    // 12 digits of X0 (~10 m) and of the angles: 1e-8 px at f = 500 px.
+    EXPECT_NEAR((xa - xb).norm(), 0.0, 1e-8) << k;
+  }
+}
+
+TEST(WriteTruth, WritesTheTrueOrientationsPointsAndCameras) {
+  const adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
+  ScopedTempDir dir;
+  WriteTruth(dir.path(), sim.truth);
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"truth_cameras.json", "truth_images.txt",
+                                                     "truth_points.txt"}));
+  const std::vector<TableRow> images = ReadTable(dir.File("truth_images.txt"));
+  ASSERT_EQ(images.size(), sim.truth.images.size());
+  for (size_t i = 0; i < images.size(); ++i) {
+    const adjust::Image& t = sim.truth.images[i];
+    ASSERT_EQ(images[i].fields.size(), 7u) << "id X0 Y0 Z0 omega phi kappa";
+    EXPECT_EQ(images[i].fields[0], t.id);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_TRUE(NearRel(std::stod(images[i].fields[1 + k]), t.chain.F().params[k])) << t.id;
+    }
+    double q[4];
+    const double deg = M_PI / 180.0;
+    models::QuaternionFromOmegaPhiKappa(std::stod(images[i].fields[4]) * deg,
+                                        std::stod(images[i].fields[5]) * deg,
+                                        std::stod(images[i].fields[6]) * deg, q);
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R;
+    models::RotationFromQuaternion(q, R.data());
+    EXPECT_LE((R - Rotation(t)).cwiseAbs().maxCoeff(), 2e-11) << t.id;  // as above
+  }
+  const std::vector<TableRow> points = ReadTable(dir.File("truth_points.txt"));
+  ASSERT_EQ(points.size(), sim.truth.points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const adjust::ObjectPoint& t = sim.truth.points[i];
+    ASSERT_EQ(points[i].fields.size(), 5u) << "id X Y Z kind";
+    EXPECT_EQ(points[i].fields[0], t.id);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(NearRel(std::stod(points[i].fields[1 + k]), t.Xbar[k]));
+    const char* kind = t.kind == adjust::PointKind::kControl ? "control"
+                       : t.kind == adjust::PointKind::kCheck ? "check"
+                                                             : "tie";
+    EXPECT_EQ(points[i].fields[4], kind) << t.id;
+  }
+  const nlohmann::json cams = nlohmann::json::parse(ReadTextFile(dir.File("truth_cameras.json")));
+  ASSERT_TRUE(cams.is_array());
+  ASSERT_EQ(cams.size(), 1u);
+  EXPECT_EQ(cams[0]["id"], "cam");
+  EXPECT_EQ(cams[0]["params"]["c"].get<double>(), sim.truth.images[0].chain.F().params[7]);
+  EXPECT_EQ(cams[0]["corrections"][0]["params"]["k1"].get<double>(),
+            sim.truth.images[0].chain.G()[0].params[2]);
+}
+
+}  // namespace
+}  // namespace uniat::io

@@ -1,0 +1,260 @@
+// io/report.h: the adjustment's outputs.
+//
+// A small simulated block is written as a project, read back and adjusted
+// for real (adjust::Adjust); WriteAdjustmentOutputs must then write exactly
+// the five files, report.json must carry the documented keys with the
+// AdjustResult's values (JSON doubles round-trip exactly), the tables one row
+// per image / point / valid observation, and it must refuse to write into
+// the folder of the inputs where the names collide, leaving it untouched.
+
+#include "io/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "adjust/simulate.h"
+#include "io/project.h"
+#include "io/project_writer.h"
+#include "io/text_table.h"
+#include "io_test_util.h"
+#include "models/rotation.h"
+
+namespace uniat::io {
+namespace {
+
+using nlohmann::json;
+using uniat::testing::ReadTextFile;
+using uniat::testing::ScopedTempDir;
+
+const std::vector<std::string> kOutputs = {"images.txt", "points.txt", "report.json", "report.md",
+                                           "residuals.txt"};
+
+// One adjusted project shared by the tests (the adjustment is the slow part).
+class Adjusted : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    adjust::FrameBlockOptions o;
+    o.strips = 2;
+    o.images_per_strip = 4;
+    o.tie_points = 120;
+    o.check_points = 4;
+    o.seed = 17;
+    const adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(o);
+    input_ = std::make_unique<ScopedTempDir>();
+    WriteProject(input_->path(), sim.block, sim.description);
+    project_ = std::make_unique<Project>(ReadProject(input_->File("project.json")));
+    options_.progress = false;
+    options_.num_threads = 1;
+    result_ = std::make_unique<adjust::AdjustResult>();
+    std::string error;
+    ok_ = adjust::Adjust(options_, &project_->block, result_.get(), &error);
+    error_ = error;
+  }
+  static void TearDownTestSuite() {
+    result_.reset();
+    project_.reset();
+    input_.reset();
+  }
+  void SetUp() override {
+    ASSERT_TRUE(ok_) << error_;
+    ASSERT_TRUE(result_->IsSolutionUsable());
+  }
+
+  static std::map<std::string, std::string> Contents(const std::string& dir) {
+    std::map<std::string, std::string> out;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      out[e.path().filename().string()] = ReadTextFile(e.path().string());
+    }
+    return out;
+  }
+
+  static std::unique_ptr<ScopedTempDir> input_;
+  static std::unique_ptr<Project> project_;
+  static adjust::AdjustOptions options_;
+  static std::unique_ptr<adjust::AdjustResult> result_;
+  static bool ok_;
+  static std::string error_;
+};
+std::unique_ptr<ScopedTempDir> Adjusted::input_;
+std::unique_ptr<Project> Adjusted::project_;
+adjust::AdjustOptions Adjusted::options_;
+std::unique_ptr<adjust::AdjustResult> Adjusted::result_;
+bool Adjusted::ok_ = false;
+std::string Adjusted::error_;
+
+TEST_F(Adjusted, WritesTheFiveFilesAndNoTemporaries) {
+  ScopedTempDir out;
+  const std::string dir = out.File("a/b");  // created, parents included
+  WriteAdjustmentOutputs(dir, *project_, options_, *result_);
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, kOutputs);
+  // Written again into the same folder: replaced, still five files.
+  WriteAdjustmentOutputs(dir, *project_, options_, *result_);
+  EXPECT_EQ(Contents(dir).size(), 5u);
+}
+
+TEST_F(Adjusted, ReportJsonHasTheRequiredKeysWithTheResultsValues) {
+  ScopedTempDir out;
+  WriteAdjustmentOutputs(out.path(), *project_, options_, *result_);
+  const json j = json::parse(ReadTextFile(out.File("report.json")));
+  const adjust::AdjustResult& r = *result_;
+  for (const char* key : {"sigma0", "iterations", "initial_cost", "final_cost",
+                          "rms_image_residual", "check_points", "images"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+  }
+  // nlohmann writes doubles in their shortest round-trip form: exact.
+  EXPECT_EQ(j["sigma0"].get<double>(), r.sigma0);
+  EXPECT_EQ(j["iterations"].get<int>(), static_cast<int>(r.summary.iterations.size()) - 1);
+  EXPECT_EQ(j["initial_cost"].get<double>(), r.summary.initial_cost);
+  EXPECT_EQ(j["final_cost"].get<double>(), r.summary.final_cost);
+  EXPECT_EQ(j["rms_image_residual"].get<double>(), r.rms_image_residual);
+  const json& cp = j["check_points"];
+  for (const char* key : {"count", "rmse_x", "rmse_y", "rmse_z"}) {
+    ASSERT_TRUE(cp.contains(key)) << key;
+  }
+  EXPECT_EQ(cp["count"].get<int>(), r.check_points.count);
+  EXPECT_EQ(cp["count"].get<int>(), 4);  // the simulated block's check points
+  EXPECT_EQ(cp["rmse_x"].get<double>(), r.check_points.rmse_x);
+  EXPECT_EQ(cp["rmse_y"].get<double>(), r.check_points.rmse_y);
+  EXPECT_EQ(cp["rmse_z"].get<double>(), r.check_points.rmse_z);
+  ASSERT_TRUE(j["images"].is_array());
+  ASSERT_EQ(j["images"].size(), r.images.size());
+  ASSERT_EQ(r.images.size(), project_->block.images.size());
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    const json& im = j["images"][i];
+    EXPECT_EQ(im["id"].get<std::string>(), r.images[i].id);
+    EXPECT_EQ(im["id"].get<std::string>(), project_->block.images[i].id);
+    EXPECT_EQ(im["observations"].get<int>(), r.images[i].observations);
+    EXPECT_EQ(im["rms"].get<double>(), r.images[i].rms);
+  }
+  // The values are the adjustment's, not placeholders: a converged
+  // adjustment of a correctly weighted block has σ0 near 1 (redundancy
+  // ~700: ±0.06 at 2σ; 0.8-1.2 is loose), a cost that fell, and image
+  // residuals below the simulated σ = 0.5 px.
+  EXPECT_GT(r.sigma0, 0.8);
+  EXPECT_LT(r.sigma0, 1.2);
+  EXPECT_LT(r.summary.final_cost, r.summary.initial_cost);
+  EXPECT_GT(r.rms_image_residual, 0.0);
+  EXPECT_LT(r.rms_image_residual, 0.5);
+  // The file is ReportJson of the same inputs.
+  EXPECT_EQ(j, ReportJson(*project_, options_, r));
+}
+
+TEST_F(Adjusted, TablesHaveOneRowPerImagePointAndObservation) {
+  ScopedTempDir out;
+  WriteAdjustmentOutputs(out.path(), *project_, options_, *result_);
+  const adjust::Block& b = project_->block;
+  const adjust::AdjustResult& r = *result_;
+
+  const std::vector<TableRow> images = ReadTable(out.File("images.txt"));
+  ASSERT_EQ(images.size(), b.images.size());
+  for (size_t i = 0; i < images.size(); ++i) {
+    ASSERT_EQ(images[i].fields.size(), 13u) << "id X0 Y0 Z0 omega phi kappa + 6 sigmas";
+    EXPECT_EQ(images[i].fields[0], b.images[i].id);
+    // 12 significant digits of the adjusted value (5e-12 relative).
+    EXPECT_NEAR(std::stod(images[i].fields[1]), b.images[i].chain.F().params[0],
+                1e-11 * std::abs(b.images[i].chain.F().params[0]));
+    double omega, phi, kappa;
+    models::OmegaPhiKappaFromQuaternion(&b.images[i].chain.F().params[3], &omega, &phi, &kappa);
+    EXPECT_NEAR(std::stod(images[i].fields[6]) * M_PI / 180.0, kappa, 1e-10);  // deg, 12 digits
+    // σX0 (6 digits).
+    EXPECT_NEAR(std::stod(images[i].fields[7]), r.image_position_sigma[i][0],
+                1e-5 * r.image_position_sigma[i][0]);
+    EXPECT_GT(r.image_position_sigma[i][0], 0.0);
+  }
+
+  const std::vector<TableRow> points = ReadTable(out.File("points.txt"));
+  ASSERT_EQ(points.size(), b.points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(points[i].fields.size(), 8u) << "id X Y Z sX sY sZ kind";
+    EXPECT_EQ(points[i].fields[0], b.points[i].id);
+    EXPECT_NEAR(std::stod(points[i].fields[3]), b.points[i].Xbar[2], 1e-9);  // ~200 m, 12 digits
+    const char* kind = b.points[i].kind == adjust::PointKind::kControl ? "control"
+                       : b.points[i].kind == adjust::PointKind::kCheck ? "check"
+                                                                        : "tie";
+    EXPECT_EQ(points[i].fields[7], kind);
+  }
+
+  const std::vector<TableRow> residuals = ReadTable(out.File("residuals.txt"));
+  std::vector<int> valid;
+  for (size_t k = 0; k < r.observations.size(); ++k) {
+    if (r.observations[k].valid) valid.push_back(static_cast<int>(k));
+  }
+  ASSERT_EQ(residuals.size(), valid.size());
+  ASSERT_EQ(valid.size(), b.observations.size()) << "every observation still projects";
+  for (size_t n = 0; n < valid.size(); ++n) {
+    const adjust::Observation& o = b.observations[valid[n]];
+    const adjust::ObservationResult& res = r.observations[valid[n]];
+    ASSERT_EQ(residuals[n].fields.size(), 6u);
+    EXPECT_EQ(residuals[n].fields[0], b.images[o.image].id);
+    EXPECT_EQ(residuals[n].fields[1], b.points[o.point].id);
+    // 6 significant digits, plus an absolute floor for tiny residuals.
+    EXPECT_NEAR(std::stod(residuals[n].fields[2]), res.v[0], 1e-5 * std::abs(res.v[0]) + 1e-12);
+    EXPECT_NEAR(std::stod(residuals[n].fields[3]), res.v[1], 1e-5 * std::abs(res.v[1]) + 1e-12);
+    EXPECT_EQ(residuals[n].fields[5], res.flagged ? "1" : "0");
+  }
+}
+
+TEST_F(Adjusted, MarkdownReportSummarises) {
+  const std::string md = ReportMarkdown(*project_, options_, *result_);
+  EXPECT_EQ(md.rfind("# uniat adjustment report\n", 0), 0u);
+  for (const char* part : {"## Summary", "## Check points", "## Images", "## Cameras",
+                           "## Flagged observations", "## Solver", "| σ0 (a posteriori) |"}) {
+    EXPECT_NE(md.find(part), std::string::npos) << part;
+  }
+  // One row per image in the image table.
+  for (const auto& im : result_->images) {
+    EXPECT_NE(md.find("\n| " + im.id + " | " + std::to_string(im.observations) + " | "),
+              std::string::npos)
+        << im.id;
+  }
+  ScopedTempDir out;
+  WriteAdjustmentOutputs(out.path(), *project_, options_, *result_);
+  EXPECT_EQ(ReadTextFile(out.File("report.md")), md);
+}
+
+TEST_F(Adjusted, RefusesToWriteOverTheInputsAndLeavesThemUntouched) {
+  // The project's own folder holds images.txt and points.txt, inputs with
+  // the names of two outputs.
+  const std::map<std::string, std::string> before = Contents(input_->path());
+  ASSERT_TRUE(before.count("images.txt"));
+  ASSERT_TRUE(before.count("points.txt"));
+  const std::string name = std::filesystem::path(input_->path()).filename().string();
+  for (const std::string& dir :
+       {input_->path(), input_->path() + "/.", input_->path() + "/../" + name}) {
+    try {
+      WriteAdjustmentOutputs(dir, *project_, options_, *result_);
+      ADD_FAILURE() << "wrote into the input folder " << dir;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("is an input of the project; choose another --out"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(Contents(input_->path()), before) << "after trying " << dir;
+  }
+}
+
+TEST_F(Adjusted, InputsOfTheSameNameElsewhereAreNoConflict) {
+  // An output folder that already holds files named like the inputs (but
+  // are not them) is written normally.
+  ScopedTempDir out;
+  uniat::testing::WriteTextFile(out.File("images.txt"), "old\n");
+  WriteAdjustmentOutputs(out.path(), *project_, options_, *result_);
+  EXPECT_NE(ReadTextFile(out.File("images.txt")), "old\n");
+  EXPECT_EQ(Contents(out.path()).size(), 5u);
+}
+
+}  // namespace
+}  // namespace uniat::io
