@@ -302,7 +302,7 @@ uniat_cli_files_test(adjust_unknown_residual
        --residual=exact)
 uniat_cli_files_test(adjust_unknown_linear_solver
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_solver"
-         "STDERR_REGEX_1=^uniat: adjust: unknown --linear_solver 'magic' \\("
+         "STDERR_REGEX_1=^uniat: adjust: unknown linear_solver 'magic' \\("
   ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_solver"
        --linear_solver=magic)
 uniat_cli_files_test(adjust_unknown_robustify

@@ -60,13 +60,13 @@ std::string Upper(std::string s) {
 bool AdjustOptions::Check(std::string* error) const {
   ceres::LinearSolverType ls;
   if (!ceres::StringToLinearSolverType(Upper(linear_solver), &ls)) {
-    *error = "unknown --linear_solver '" + linear_solver +
+    *error = "unknown linear_solver '" + linear_solver +
              "' (sparse_schur, dense_schur, iterative_schur, sparse_normal_cholesky, dense_qr)";
     return false;
   }
   ceres::PreconditionerType pt;
   if (!ceres::StringToPreconditionerType(Upper(preconditioner), &pt)) {
-    *error = "unknown --preconditioner '" + preconditioner +
+    *error = "unknown preconditioner '" + preconditioner +
              "' (schur_jacobi, jacobi, identity, cluster_jacobi, cluster_tridiagonal)";
     return false;
   }
@@ -76,11 +76,11 @@ bool AdjustOptions::Check(std::string* error) const {
     return false;
   }
   if (num_iterations < 0) {
-    *error = "--num_iterations must be >= 0";
+    *error = "num_iterations must be >= 0";
     return false;
   }
   if (num_threads < 0) {
-    *error = "--num_threads must be >= 0 (0: all cores)";
+    *error = "num_threads must be >= 0 (0: all cores)";
     return false;
   }
   if (!(loss_scale > 0.0) || !(flag_threshold > 0.0)) {
@@ -506,6 +506,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     result->datum = "the parameters the project fixes";
   } else if (options.automatic_datum) {
     result->datum = ChooseDatum(*block, &space);
+  } else {
+    result->datum = "none: the gauge freedom is left to the solver (as BAL's bundle_adjuster does)";
   }
 
   // Every observation must project at the start values.

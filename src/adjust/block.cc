@@ -57,6 +57,10 @@ bool InExtent(const Eigen::Vector4d& e, const Eigen::Vector2d& xp) {
 bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* error) {
   const Image& image = block.images[i];
   const Camera& camera = block.cameras[image.camera];
+  if (!camera.has_extent) {
+    *error = "image " + image.id + ": its camera '" + camera.id + "' has no image format (\"extent\")";
+    return false;
+  }
   Eigen::Vector3d seen = Eigen::Vector3d::Zero(), all = Eigen::Vector3d::Zero();
   int n_seen = 0;
   for (const ObjectPoint& p : block.points) {

@@ -163,7 +163,9 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
         } else {
           const ParameterBlock& pb = s.blocks_[slot->second.first];
           const double existing = pb.values[slot->second.second];
-          if (std::abs(existing - values[p]) > 1e-12 * (1.0 + std::abs(existing))) {
+          // Relative: distortion coefficients are tiny (k2 ~ 1e-19 px^-4).
+          if (std::abs(existing - values[p]) >
+              1e-12 * std::max(std::abs(existing), std::abs(values[p]))) {
             *error = "image " + image.id + ": " + stage.model->name() + " parameter " +
                      info[p].name + " = " + std::to_string(values[p]) +
                      " differs from the value shared in '" + pb.name + "' (" +

@@ -91,8 +91,12 @@ SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
     return p;
   };
   int n = 0;
-  const double cx[3] = {xmin + 0.05 * (xmax - xmin), 0.5 * (xmin + xmax), xmax - 0.05 * (xmax - xmin)};
-  const double cy[3] = {ymin + 0.05 * (ymax - ymin), 0.5 * (ymin + ymax), ymax - 0.05 * (ymax - ymin)};
+  // Control at the block's corners and edge midpoints, where the outer
+  // images still overlap (so that every GCP is seen by two or more images).
+  const double gx0 = x0 + 0.5 * base, gx1 = x0 + (o.images_per_strip - 1.5) * base;
+  const double gy0 = y0, gy1 = y0 + (o.strips - 1) * strip_spacing;
+  const double cx[3] = {gx0, 0.5 * (gx0 + gx1), gx1};
+  const double cy[3] = {gy0, 0.5 * (gy0 + gy1), gy1};
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
       if (a == 1 && b == 1) continue;

@@ -104,9 +104,13 @@ Project ReadBal(const std::string& path) {
   std::shared_ptr<const models::ImageCorrection> G = models::MakeBrownCorrection();
   for (int c = 0; c < num_cameras; ++c) {
     double v[9];
-    for (int i = 0; i < 9; ++i) v[i] = t.Number("camera " + std::to_string(c) + " parameter " + std::to_string(i + 1));
+    for (int i = 0; i < 9; ++i) {
+      v[i] = t.Number("camera " + std::to_string(c) + " parameter " + std::to_string(i + 1));
+      if (i == 6 && !(v[6] > 0.0)) {
+        throw ReadError(path, t.line(), "camera " + std::to_string(c) + ": focal length must be > 0");
+      }
+    }
     const double f = v[6];
-    if (!(f > 0.0)) throw ReadError(path, t.line(), "camera " + std::to_string(c) + ": focal length must be > 0");
     double R_bal[9];  // column-major from Ceres
     ceres::AngleAxisToRotationMatrix(v, ceres::ColumnMajorAdapter3x3(R_bal));
     // R_object_from_image = R_balᵀ: row-major R_ours[3i+j] = R_bal(j, i) = R_bal_colmajor[3i + j].

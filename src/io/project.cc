@@ -177,20 +177,21 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
   if (spec.camera.unit != "px" && spec.camera.unit != "mm" && spec.camera.unit != "um") {
     doc.Fail(ptr + "/unit", "camera unit must be px, mm or um, not '" + spec.camera.unit + "'");
   }
-  if (!c.contains("extent")) {
-    doc.Fail(ptr, "camera '" + spec.camera.id +
-                      "': missing \"extent\" [xmin, ymin, xmax, ymax] (image format)");
-  }
-  const json& e = c["extent"];
-  if (!e.is_array() || e.size() != 4) {
-    doc.Fail(ptr + "/extent", "\"extent\" must be [xmin, ymin, xmax, ymax]");
-  }
-  for (int i = 0; i < 4; ++i) {
-    spec.camera.extent[i] = Number(doc, e[i], ptr + "/extent/" + std::to_string(i), "extent");
-  }
-  if (!(spec.camera.extent[2] > spec.camera.extent[0] &&
-        spec.camera.extent[3] > spec.camera.extent[1])) {
-    doc.Fail(ptr + "/extent", "\"extent\" must have xmax > xmin and ymax > ymin");
+  // The format; absent for problems from BAL or COLMAP without one, whose
+  // tables then cover the observed points.
+  spec.camera.has_extent = c.contains("extent");
+  if (spec.camera.has_extent) {
+    const json& e = c["extent"];
+    if (!e.is_array() || e.size() != 4) {
+      doc.Fail(ptr + "/extent", "\"extent\" must be [xmin, ymin, xmax, ymax]");
+    }
+    for (int i = 0; i < 4; ++i) {
+      spec.camera.extent[i] = Number(doc, e[i], ptr + "/extent/" + std::to_string(i), "extent");
+    }
+    if (!(spec.camera.extent[2] > spec.camera.extent[0] &&
+          spec.camera.extent[3] > spec.camera.extent[1])) {
+      doc.Fail(ptr + "/extent", "\"extent\" must have xmax > xmin and ymax > ymin");
+    }
   }
   spec.F_given = ReadParams(doc, c, ptr, *spec.F, unit, HasQuaternion(*spec.F));
   if (c.contains("corrections")) {
@@ -379,8 +380,14 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     cameras.emplace(spec.camera.id, std::move(spec));
   }
 
+  struct ImageSource {
+    std::string ptr, file;
+    int line = 0;
+  };
+  std::vector<ImageSource> image_sources;
   std::set<std::string> image_ids;
   for (const ImageSpec& s : ReadImageSpecs(doc, root, cameras, unit)) {
+    image_sources.push_back({s.ptr, s.file, s.line});
     auto fail = [&](const std::string& message) {
       if (!s.file.empty()) throw ReadError(s.file, s.line, message);
       doc.Fail(s.ptr, message);
@@ -568,9 +575,13 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   }
 
   if (const std::string file = table_path("gnss"); !file.empty()) {
+    std::set<int> seen;
     for (const TableRow& row : ReadTable(file)) {
       if (row.fields.size() != 7) throw ReadError(file, row.line, "expected 'image X0 Y0 Z0 sigmaX sigmaY sigmaZ'");
       const int j = find_image(file, row);
+      if (!seen.insert(j).second) {
+        throw ReadError(file, row.line, "duplicate GNSS prior for image '" + row.fields[0] + "'");
+      }
       const char* names[3] = {"X0", "Y0", "Z0"};
       for (int a = 0; a < 3; ++a) {
         if (block.images[j].chain.F().model->ParamIndex(names[a]) < 0) {
@@ -583,12 +594,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   }
 
   if (const std::string file = table_path("attitude"); !file.empty()) {
+    std::set<int> seen;
     for (const TableRow& row : ReadTable(file)) {
       if (row.fields.size() != 7) {
         throw ReadError(file, row.line, "expected 'image omega phi kappa sigma_omega sigma_phi sigma_kappa'");
       }
       adjust::AttitudePrior prior;
       prior.image = find_image(file, row);
+      if (!seen.insert(prior.image).second) {
+        throw ReadError(file, row.line, "duplicate attitude prior for image '" + row.fields[0] + "'");
+      }
       const double k = RadiansPer(unit);
       double q[4];
       models::QuaternionFromOmegaPhiKappa(k * ParseNumber(file, row, 1, "omega"),
@@ -615,16 +630,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       };
       if (key == "residual") {
         if (!adjust::ParseResidualKind(text(), &o.residual)) doc.Fail(ptr, "residual must be universal or rigorous");
-      } else if (key == "linear_solver") {
-        o.linear_solver = text();
-      } else if (key == "preconditioner") {
-        o.preconditioner = text();
+      } else if (key == "linear_solver" || key == "preconditioner") {
+        (key == "linear_solver" ? o.linear_solver : o.preconditioner) = text();
+        std::string why;
+        if (!o.Check(&why)) doc.Fail(ptr, why);
       } else if (key == "robustify") {
         if (!adjust::ParseLossKind(text(), &o.loss)) doc.Fail(ptr, "robustify must be none, huber or cauchy");
-      } else if (key == "robust_scale") {
-        o.loss_scale = Number(doc, it.value(), ptr, key);
-      } else if (key == "flag_threshold") {
-        o.flag_threshold = Number(doc, it.value(), ptr, key);
+      } else if (key == "robust_scale" || key == "flag_threshold") {
+        const double v = Number(doc, it.value(), ptr, key);
+        if (!(v > 0.0)) doc.Fail(ptr, "\"" + key + "\" must be > 0 (units of sigma)");
+        (key == "robust_scale" ? o.loss_scale : o.flag_threshold) = v;
       } else if (key == "num_iterations" || key == "num_threads") {
         if (!it.value().is_number_integer() || it.value().get<int64_t>() < 0 ||
             it.value().get<int64_t>() > 1000000) {
@@ -649,19 +664,14 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     if (!o.Check(&error)) doc.Fail("/adjustment", error);
   }
 
+  if (root.contains("observations") && block.observations.empty()) {
+    throw ReadError(table_path("observations"), 0, "the observation table has no observations");
+  }
   if (!block.observations.empty()) {
-    // Every image needs observations; points seen in fewer than two images
-    // (and not control) are dropped with a warning.
-    std::vector<int> views(block.points.size(), 0), per_image(block.images.size(), 0);
-    for (const auto& o : block.observations) {
-      ++views[o.point];
-      ++per_image[o.image];
-    }
-    for (size_t j = 0; j < block.images.size(); ++j) {
-      if (per_image[j] == 0) {
-        doc.Fail("/images", "image '" + block.images[j].id + "' has no observations");
-      }
-    }
+    // Points seen in fewer than two images (and not control) are dropped
+    // with a warning; then every image needs observations.
+    std::vector<int> views(block.points.size(), 0);
+    for (const auto& o : block.observations) ++views[o.point];
     std::vector<int> new_index(block.points.size(), -1);
     std::vector<adjust::ObjectPoint> kept;
     int dropped = 0;
@@ -693,6 +703,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     block.points = std::move(kept);
     block.observations = std::move(obs);
     if (block.observations.empty()) doc.Fail("", "the block is empty: no usable observations");
+    std::vector<int> per_image(block.images.size(), 0);
+    for (const auto& o : block.observations) ++per_image[o.image];
+    for (size_t j = 0; j < block.images.size(); ++j) {
+      if (per_image[j] > 0) continue;
+      const std::string message = "image '" + block.images[j].id + "' has no observations" +
+                                  (dropped > 0 ? " (after dropping points seen only once)" : "");
+      const ImageSource& src = image_sources[j];
+      if (!src.file.empty()) throw ReadError(src.file, src.line, message);
+      doc.Fail(src.ptr, message);
+    }
   }
   return project;
 }

@@ -50,7 +50,11 @@ nlohmann::json CameraJson(const adjust::Block& block, int c) {
     }
   }
   cam["unit"] = camera.unit;
-  cam["extent"] = {camera.extent[0], camera.extent[1], camera.extent[2], camera.extent[3]};
+  if (camera.has_extent) {
+    cam["extent"] = {camera.extent[0], camera.extent[1], camera.extent[2], camera.extent[3]};
+  }
+  if (!camera.freedom.free.empty()) cam["free"] = camera.freedom.free;
+  if (!camera.freedom.fixed.empty()) cam["fixed"] = camera.freedom.fixed;
   if (first < 0) return cam;
   const models::ImageChain& chain = block.images[first].chain;
   cam["model"] = chain.F().model->name();
@@ -95,7 +99,30 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
     cameras.push_back(cam);
   }
   project["cameras"] = cameras;
-  project["images"] = "images.txt";
+  // Images as a table, or inline when some carry free/fixed lists (the
+  // table has no column for them).
+  bool image_freedom = false;
+  for (const auto& image : block.images) {
+    image_freedom = image_freedom || !image.freedom.free.empty() || !image.freedom.fixed.empty();
+  }
+  if (image_freedom) {
+    nlohmann::json images = nlohmann::json::array();
+    for (const auto& image : block.images) {
+      const auto& F = image.chain.F();
+      nlohmann::json params = nlohmann::json::object();
+      const auto& info = F.model->params_info();
+      for (size_t i = 0; i < info.size(); ++i) {
+        if (info[i].scope != models::ParamScope::kCamera) params[info[i].name] = F.params[i];
+      }
+      nlohmann::json im = {{"id", image.id}, {"camera", block.cameras[image.camera].id}, {"params", params}};
+      if (!image.freedom.free.empty()) im["free"] = image.freedom.free;
+      if (!image.freedom.fixed.empty()) im["fixed"] = image.freedom.fixed;
+      images.push_back(im);
+    }
+    project["images"] = images;
+  } else {
+    project["images"] = "images.txt";
+  }
   project["points"] = "points.txt";
   project["observations"] = "observations.txt";
 
@@ -127,6 +154,9 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   // GNSS: priors on X0 Y0 Z0 of the same image, in order.
   gnss << "# image X0 Y0 Z0 sigma_X sigma_Y sigma_Z\n";
   bool has_gnss = false;
+  if (block.param_priors.size() % 3 != 0) {
+    throw std::runtime_error("WriteProject: priors other than X0 Y0 Z0 triples are not written");
+  }
   for (size_t k = 0; k + 2 < block.param_priors.size(); k += 3) {
     const auto& a = block.param_priors[k];
     const auto& b = block.param_priors[k + 1];
@@ -140,7 +170,7 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   }
   if (has_control) project["control"] = "control.txt";
   if (has_gnss) project["gnss"] = "gnss.txt";
-  WriteFileAtomically(Path(dir, "images.txt"), images.str());
+  if (!image_freedom) WriteFileAtomically(Path(dir, "images.txt"), images.str());
   WriteFileAtomically(Path(dir, "points.txt"), points.str());
   WriteFileAtomically(Path(dir, "observations.txt"), observations.str());
   if (has_control) WriteFileAtomically(Path(dir, "control.txt"), control.str());

@@ -451,7 +451,7 @@ TEST_F(AdjustmentInputs, SettingsRefusedByTheSolverOptionsNameTheirLine) {
   const std::string j = kJson;
   EXPECT_TRUE(JsonFailsAt(Edit(j, "\"linear_solver\": \"dense_schur\"",
                                "\"linear_solver\": \"magic\""),
-                          "\"linear_solver\"", "unknown --linear_solver 'magic'"));
+                          "\"linear_solver\"", "unknown linear_solver 'magic'"));
   EXPECT_TRUE(JsonFailsAt(Edit(j, "\"flag_threshold\": 4.0", "\"flag_threshold\": -1"),
                           "\"flag_threshold\"", "must be > 0"));
 }

@@ -458,8 +458,11 @@ TEST(ParseProjectErrors, OverflowingNumberIsAReadErrorWithItsLine) {
 }
 
 TEST(ParseProjectErrors, BadExtent) {
+  // Without "extent" a camera has no format (BAL, COLMAP): the project reads,
+  // and the camera says so.
   std::string t = Edit(kBase, "     \"extent\": [-50, -50,\n                50, 50],\n", "");
-  EXPECT_TRUE(FailsAt(t, "{\"id\": \"cam\"", "camera 'cam': missing \"extent\""));
+  EXPECT_FALSE(ParseProject(t, "proj/p.json").block.cameras[0].has_extent);
+  EXPECT_TRUE(ParseProject(kBase, "proj/p.json").block.cameras[0].has_extent);
   t = Edit(kBase, "[-50, -50,\n                50, 50]", "[-50, -50, 50]");
   EXPECT_TRUE(FailsAt(t, "\"extent\"", "\"extent\" must be [xmin, ymin, xmax, ymax]"));
   t = Edit(kBase, "[-50, -50,\n                50, 50]", "{\"xmin\": 1}");
