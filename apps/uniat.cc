@@ -25,6 +25,7 @@
 #include "adjust/simulate.h"
 #include "io/atomic_file.h"
 #include "io/bal.h"
+#include "io/colmap.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
@@ -49,8 +50,8 @@ DEFINE_double(robust_scale, 3.0, "adjust: robust loss scale in units of sigma.")
 DEFINE_double(flag_threshold, 3.0, "adjust: flag observations with |v/sigma| above this.");
 DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covariance).");
 DEFINE_int32(seed, 1, "simulate: random seed.");
-DEFINE_string(input_format, "project", "adjust, convert: project or bal.");
-DEFINE_string(output_format, "project", "convert: project or bal.");
+DEFINE_string(input_format, "project", "adjust, convert: project, bal or colmap (a text model folder).");
+DEFINE_string(output_format, "project", "convert: project, bal or colmap.");
 
 namespace {
 
@@ -66,14 +67,15 @@ constexpr const char* kUsage =
     "      exits 1 if any image exceeds the table tolerance\n"
     "  uniat models\n"
     "      the registered models and their parameters\n"
-    "  uniat adjust PROJECT --out=DIR [--input_format=project|bal] [--residual=universal|rigorous]\n"
+    "  uniat adjust PROJECT --out=DIR [--input_format=project|bal|colmap] [--residual=universal|rigorous]\n"
     "               [--linear_solver=...]\n"
     "               [--preconditioner=...] [--num_iterations=N] [--num_threads=N]\n"
     "               [--robustify=none|huber|cauchy] [--robust_scale=S] [--flag_threshold=T]\n"
     "      block adjustment; writes DIR/report.md, report.json, images.txt, points.txt,\n"
     "      residuals.txt\n"
-    "  uniat convert INPUT --input_format=project|bal --output_format=project|bal --out=PATH\n"
-    "      between uniat projects and BAL problems\n"
+    "  uniat convert INPUT --input_format=project|bal|colmap --output_format=project|bal|colmap\n"
+    "                --out=PATH\n"
+    "      between uniat projects, BAL problems and COLMAP text models\n"
     "  uniat simulate frame-block --out=DIR [--seed=N]\n"
     "      a synthetic block with its truth\n"
     "\n"
@@ -198,8 +200,10 @@ bool IsSet(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag)
 
 uniat::io::Project ReadInput(const std::string& path) {
   if (FLAGS_input_format == "bal") return uniat::io::ReadBal(path);
+  if (FLAGS_input_format == "colmap") return uniat::io::ReadColmap(path);
   if (FLAGS_input_format != "project") {
-    throw std::invalid_argument("--input_format must be project or bal, not '" + FLAGS_input_format + "'");
+    throw std::invalid_argument("--input_format must be project, bal or colmap, not '" +
+                                FLAGS_input_format + "'");
   }
   return uniat::io::ReadProject(path);
 }
@@ -210,10 +214,12 @@ int RunConvert(const std::string& input) {
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
   if (FLAGS_output_format == "bal") {
     uniat::io::WriteBal(FLAGS_out, project.block);
+  } else if (FLAGS_output_format == "colmap") {
+    uniat::io::WriteColmap(FLAGS_out, project.block);
   } else if (FLAGS_output_format == "project") {
     uniat::io::WriteProject(FLAGS_out, project.block, "converted from " + input);
   } else {
-    return Fail("convert: --output_format must be project or bal");
+    return Fail("convert: --output_format must be project, bal or colmap");
   }
   std::cout << "wrote " << FLAGS_out << "\n";
   return EXIT_SUCCESS;

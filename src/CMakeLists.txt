@@ -37,6 +37,7 @@ add_library(uniat_io
   io/report.cc
   io/project_writer.cc
   io/bal.cc
+  io/colmap.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json

@@ -43,7 +43,7 @@ uniat_add_test(models registry_test)
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
 # through UNIAT_SOURCE_DIR (io_test_util.h).
 foreach(name text_table_test json_document_test project_test atomic_file_test
-             bal_test report_test project_writer_test project_adjustment_test)
+             bal_test report_test project_writer_test project_adjustment_test colmap_test)
   uniat_add_test(io ${name})
   target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -312,9 +312,20 @@ uniat_cli_files_test(adjust_unknown_robustify
        --robustify=l1)
 uniat_cli_files_test(adjust_unknown_input_format
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_format"
-         "STDERR_REGEX_1=^uniat: --input_format must be project or bal, not 'colmap'\n$"
+         "STDERR_REGEX_1=^uniat: --input_format must be project, bal or colmap, not 'nvm'\n$"
   ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_format"
-       --input_format=colmap)
+       --input_format=nvm)
+# BAL -> COLMAP -> adjust: the COLMAP model reads back and adjusts.
+uniat_cli_test(convert_bal_to_colmap
+  CHECKS EXPECT_EXIT=0 "STDOUT_REGEX_1=wrote "
+  ARGS convert "${UNIAT_CLI_DATA}/tiny.bal" --input_format=bal --output_format=colmap
+       "--out=${UNIAT_CLI_OUT}/tiny_colmap")
+uniat_cli_test(adjust_colmap
+  CHECKS EXPECT_EXIT=0 "STDOUT_REGEX_1=CONVERGENCE"
+  ARGS adjust "${UNIAT_CLI_OUT}/tiny_colmap" --input_format=colmap
+       "--out=${UNIAT_CLI_OUT}/tiny_colmap_out")
+set_tests_properties(cli.convert_bal_to_colmap PROPERTIES FIXTURES_SETUP tiny_colmap)
+set_tests_properties(cli.adjust_colmap PROPERTIES FIXTURES_REQUIRED tiny_colmap)
 
 # Bad project inputs: a copy of the frame block with one line edited; exit
 # 1 with one line "file:line: ...", the output folder untouched. Line 6 of

@@ -137,8 +137,9 @@ class ParamPriorResidual final : public ceres::CostFunction {
 // r = angle-axis(R_prior⁻¹ R(q)) / σ, the rotation error about the axes of
 // the prior (small for a meaningful prior).
 struct AttitudePriorFunctor {
+  // r from the quaternion at q (4 values).
   template <typename T>
-  bool operator()(const T* q, T* r) const {
+  bool Residual(const T* q, T* r) const {
     const T n = ceres::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     const T qn[4] = {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
     const T prior_inv[4] = {T(prior[0]), T(-prior[1]), T(-prior[2]), T(-prior[3])};
@@ -149,8 +150,14 @@ struct AttitudePriorFunctor {
     for (int i = 0; i < 3; ++i) r[i] = aa[i] / T(sigma[i]);
     return true;
   }
+  // For ceres::DynamicAutoDiffCostFunction: the image's block, quaternion at `offset`.
+  template <typename T>
+  bool operator()(T const* const* blocks, T* r) const {
+    return Residual(blocks[0] + offset, r);
+  }
   Eigen::Vector4d prior;
   Eigen::Vector3d sigma;
+  int offset = 0;
 };
 
 // The segment tables of all images, rebuilt when the solver moves.
@@ -305,19 +312,23 @@ ResidualLayout LayoutFor(const ParameterSpace& space, int j,
   return layout;
 }
 
-// The rotation block (quaternion) of image j's taking model, or -1.
-int RotationBlock(const Block& block, const ParameterSpace& space, int j) {
-  int b = -1, index = -1;
-  if (!space.FindFParam(block, j, "qw", &b, &index)) return -1;
-  return space.blocks()[b].quaternion ? b : -1;
+// The block holding image j's rotation (quaternion) and its offset there;
+// false if the taking model has none.
+bool RotationOf(const Block& block, const ParameterSpace& space, int j, int* b, int* offset) {
+  if (!space.FindFParam(block, j, "qw", b, offset)) return false;
+  return space.blocks()[*b].QuaternionAt(*offset) >= 0;
 }
 
 std::string ChooseDatum(const Block& block, ParameterSpace* space) {
   if (block.images.size() < 2) return "";
+  // Both images of the datum must observe points, or they fix nothing.
+  std::vector<int> observations(block.images.size(), 0);
+  for (const Observation& o : block.observations) ++observations[o.image];
   const Eigen::Vector3d c0 = block.images[0].chain.eye();
-  int far = 1;
+  int far = -1;
   double best = -1.0;
   for (int j = 1; j < static_cast<int>(block.images.size()); ++j) {
+    if (observations[j] == 0) continue;
     const double d = (block.images[j].chain.eye() - c0).norm();
     if (d > best) {
       best = d;
@@ -329,6 +340,7 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
     ParameterBlock& pb = space->blocks()[b];
     if (pb.scope == models::ParamScope::kImage) std::fill(pb.free.begin(), pb.free.end(), false);
   }
+  if (far < 0) return "free network: no second image with observations to fix the scale";
   const Eigen::Vector3d baseline = block.images[far].chain.eye() - c0;
   int axis = 0;
   baseline.cwiseAbs().maxCoeff(&axis);
@@ -344,53 +356,87 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
   return datum;
 }
 
-// The free parameters of a block, each scaled: x ⊞ δ = x + s∘δ on the free
-// entries. With s_i ≈ 1/‖∂r/∂p_i‖ every tangent direction moves the
-// whitened residuals by about one unit, so the normal equations (and the
-// covariance's rank test) are well conditioned even when parameters differ
-// by many orders of magnitude (k1 in px⁻², c in px).
-class ScaledSubsetManifold final : public ceres::Manifold {
+// The manifold of one parameter block: free scalars move scaled,
+// x ⊞ δ = x + s∘δ, quaternion runs on the unit sphere (Ceres'
+// QuaternionManifold), fixed entries not at all. With s_i ≈ 1/‖∂r/∂p_i‖
+// every tangent direction moves the whitened residuals by about one unit,
+// so the normal equations (and the covariance's rank test) are well
+// conditioned although parameters differ by many orders of magnitude
+// (k1 in px⁻², c in px).
+class BlockManifold final : public ceres::Manifold {
  public:
-  ScaledSubsetManifold(std::vector<double> scale, const std::vector<bool>& free)
-      : scale_(std::move(scale)) {
-    for (int i = 0; i < static_cast<int>(free.size()); ++i) {
-      if (free[i]) free_index_.push_back(i);
+  BlockManifold(const ParameterBlock& pb, std::vector<double> scale) : scale_(std::move(scale)) {
+    const int n = static_cast<int>(pb.values.size());
+    int t = 0;
+    for (int i = 0; i < n; ++i) {
+      const int run = pb.QuaternionAt(i);
+      if (run >= 0) {
+        if (i == pb.quaternion_offsets[run] && pb.free[i]) {
+          quaternions_.push_back({i, t});
+          t += 3;
+        }
+        continue;
+      }
+      if (pb.free[i]) scalars_.push_back({i, t++});
     }
+    ambient_ = n;
+    tangent_ = t;
   }
-  int AmbientSize() const override { return static_cast<int>(scale_.size()); }
-  int TangentSize() const override { return static_cast<int>(free_index_.size()); }
+  int AmbientSize() const override { return ambient_; }
+  int TangentSize() const override { return tangent_; }
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
-    std::copy(x, x + AmbientSize(), x_plus_delta);
-    for (size_t k = 0; k < free_index_.size(); ++k) {
-      x_plus_delta[free_index_[k]] += scale_[free_index_[k]] * delta[k];
+    std::copy(x, x + ambient_, x_plus_delta);
+    for (const auto& [a, t] : scalars_) x_plus_delta[a] += scale_[a] * delta[t];
+    for (const auto& [a, t] : quaternions_) {
+      if (!quaternion_.Plus(x + a, delta + t, x_plus_delta + a)) return false;
     }
     return true;
   }
-  bool PlusJacobian(const double* /*x*/, double* jacobian) const override {
-    const int m = TangentSize();
-    std::fill(jacobian, jacobian + AmbientSize() * m, 0.0);
-    for (int k = 0; k < m; ++k) jacobian[free_index_[k] * m + k] = scale_[free_index_[k]];
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    std::fill(jacobian, jacobian + ambient_ * tangent_, 0.0);
+    for (const auto& [a, t] : scalars_) jacobian[a * tangent_ + t] = scale_[a];
+    for (const auto& [a, t] : quaternions_) {
+      double J[12];
+      if (!quaternion_.PlusJacobian(x + a, J)) return false;
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 3; ++c) jacobian[(a + r) * tangent_ + t + c] = J[3 * r + c];
+      }
+    }
     return true;
   }
   bool Minus(const double* y, const double* x, double* y_minus_x) const override {
-    for (size_t k = 0; k < free_index_.size(); ++k) {
-      const int i = free_index_[k];
-      y_minus_x[k] = (y[i] - x[i]) / scale_[i];
+    for (const auto& [a, t] : scalars_) y_minus_x[t] = (y[a] - x[a]) / scale_[a];
+    for (const auto& [a, t] : quaternions_) {
+      if (!quaternion_.Minus(y + a, x + a, y_minus_x + t)) return false;
     }
     return true;
   }
-  bool MinusJacobian(const double* /*x*/, double* jacobian) const override {
-    const int n = AmbientSize();
-    std::fill(jacobian, jacobian + TangentSize() * n, 0.0);
-    for (size_t k = 0; k < free_index_.size(); ++k) {
-      jacobian[k * n + free_index_[k]] = 1.0 / scale_[free_index_[k]];
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    std::fill(jacobian, jacobian + tangent_ * ambient_, 0.0);
+    for (const auto& [a, t] : scalars_) jacobian[t * ambient_ + a] = 1.0 / scale_[a];
+    for (const auto& [a, t] : quaternions_) {
+      double J[12];
+      if (!quaternion_.MinusJacobian(x + a, J)) return false;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 4; ++c) jacobian[(t + r) * ambient_ + a + c] = J[4 * r + c];
+      }
     }
     return true;
+  }
+  // Tangent offset of the quaternion run starting at ambient index a, or -1.
+  int QuaternionTangent(int a) const {
+    for (const auto& [qa, t] : quaternions_) {
+      if (qa == a) return t;
+    }
+    return -1;
   }
 
  private:
   std::vector<double> scale_;
-  std::vector<int> free_index_;
+  std::vector<std::pair<int, int>> scalars_;      // (ambient, tangent)
+  std::vector<std::pair<int, int>> quaternions_;  // (ambient start, tangent start)
+  int ambient_ = 0, tangent_ = 0;
+  ceres::QuaternionManifold quaternion_;
 };
 
 // s_i = 1/RMS of the whitened residuals' derivative w.r.t. parameter i of
@@ -421,17 +467,17 @@ std::vector<std::vector<double>> ParameterScales(const Block& block, const Param
   return scale;
 }
 
-void SetManifold(ceres::Problem* problem, ParameterBlock& pb, const std::vector<double>& scale) {
+// The block's manifold (owned by the problem), or null for a constant block.
+BlockManifold* SetManifold(ceres::Problem* problem, ParameterBlock& pb,
+                           const std::vector<double>& scale) {
   double* data = pb.values.data();
-  if (!pb.AnyFree()) {
+  if (pb.TangentSize() == 0) {
     problem->SetParameterBlockConstant(data);
-    return;
+    return nullptr;
   }
-  if (pb.quaternion) {
-    problem->SetManifold(data, new ceres::QuaternionManifold);
-    return;
-  }
-  problem->SetManifold(data, new ScaledSubsetManifold(scale, pb.free));
+  auto* manifold = new BlockManifold(pb, scale);
+  problem->SetManifold(data, manifold);
+  return manifold;
 }
 
 // σ of ω φ κ from the tangent-space covariance of a quaternion block.
@@ -538,8 +584,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     problem.AddParameterBlock(pb.values.data(), static_cast<int>(pb.values.size()));
   }
   const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
+  std::vector<const BlockManifold*> manifolds;
   for (size_t b = 0; b < space.blocks().size(); ++b) {
-    SetManifold(&problem, space.blocks()[b], scales[b]);
+    manifolds.push_back(SetManifold(&problem, space.blocks()[b], scales[b]));
   }
 
   std::vector<ResidualLayout> layouts;
@@ -611,24 +658,22 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     num_equations += 1;
   }
   for (const AttitudePrior& prior : block->attitude_priors) {
-    const int b = RotationBlock(*block, space, prior.image);
-    if (b < 0) {
+    int b = -1, offset = -1;
+    if (!RotationOf(*block, space, prior.image, &b, &offset)) {
       *error = "image " + block->images[prior.image].id + ": no rotation for an attitude prior";
       return false;
     }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<AttitudePriorFunctor, 3, 4>(
-            new AttitudePriorFunctor{prior.q, prior.sigma}),
-        nullptr, space.blocks()[b].values.data());
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<AttitudePriorFunctor, 4>(
+        new AttitudePriorFunctor{prior.q, prior.sigma, offset});
+    cost->AddParameterBlock(static_cast<int>(space.blocks()[b].values.size()));
+    cost->SetNumResiduals(3);
+    problem.AddResidualBlock(cost, nullptr, space.blocks()[b].values.data());
     num_equations += 3;
   }
 
   // Unknowns: free parameters of the blocks in the problem, and points.
   int num_unknowns = 0;
-  for (const ParameterBlock& pb : space.blocks()) {
-    for (bool f : pb.free) num_unknowns += f ? 1 : 0;
-    if (pb.quaternion && pb.AllFree()) num_unknowns -= 1;
-  }
+  for (const ParameterBlock& pb : space.blocks()) num_unknowns += pb.TangentSize();
   for (int i = 0; i < num_points; ++i) num_unknowns += in_problem[i] ? 3 : 0;
   result->num_observations = num_equations;
   result->num_unknowns = num_unknowns;
@@ -707,10 +752,11 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     vPv += e * e;
   }
   for (const AttitudePrior& prior : block->attitude_priors) {
-    const int b = RotationBlock(*block, space, prior.image);
-    AttitudePriorFunctor f{prior.q, prior.sigma};
+    int b = -1, offset = -1;
+    RotationOf(*block, space, prior.image, &b, &offset);
+    AttitudePriorFunctor f{prior.q, prior.sigma, offset};
     double r3[3];
-    f(space.blocks()[b].values.data(), r3);
+    f.Residual(space.blocks()[b].values.data() + offset, r3);
     vPv += r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2];
   }
   result->sigma0 = result->redundancy > 0 ? std::sqrt(vPv / result->redundancy) : 0.0;
@@ -817,31 +863,33 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
         result->point_sigma[i] = s0 * C.diagonal().cwiseMax(0.0).cwiseSqrt();
       }
       std::map<const ParameterBlock*, std::vector<double>> block_sigma;
-      for (ParameterBlock& pb : space.blocks()) {
-        if (!pb.AnyFree()) continue;
+      for (size_t bi = 0; bi < space.blocks().size(); ++bi) {
+        ParameterBlock& pb = space.blocks()[bi];
+        if (manifolds[bi] == nullptr) continue;
         const int n = static_cast<int>(pb.values.size());
-        if (pb.quaternion) {
-          Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C;
-          covariance.GetCovarianceBlockInTangentSpace(pb.values.data(), pb.values.data(), C.data());
-          const Eigen::Vector4d q(pb.values[0], pb.values[1], pb.values[2], pb.values[3]);
-          const Eigen::Vector3d sigma = s0 * RotationSigma(q, C);
-          if (pb.scope == models::ParamScope::kImage && pb.owner >= 0) {
-            result->image_rotation_sigma[pb.owner] = sigma;
-          }
-          continue;
-        }
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
         covariance.GetCovarianceBlock(pb.values.data(), pb.values.data(), C.data());
         std::vector<double> sig(n);
-        for (int i = 0; i < n; ++i) sig[i] = pb.free[i] ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
+        for (int i = 0; i < n; ++i) {
+          sig[i] = pb.free[i] && pb.QuaternionAt(i) < 0 ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
+        }
         block_sigma[&pb] = sig;
-        if (pb.scope == models::ParamScope::kImage && pb.owner >= 0) {
-          for (int i = 0; i < n; ++i) {
-            const std::string& name = pb.param_names[i];
-            if (name == "X0") result->image_position_sigma[pb.owner][0] = sig[i];
-            if (name == "Y0") result->image_position_sigma[pb.owner][1] = sig[i];
-            if (name == "Z0") result->image_position_sigma[pb.owner][2] = sig[i];
-          }
+        if (pb.scope != models::ParamScope::kImage || pb.owner < 0) continue;
+        for (int i = 0; i < n; ++i) {
+          const std::string& name = pb.param_names[i];
+          if (name == "X0") result->image_position_sigma[pb.owner][0] = sig[i];
+          if (name == "Y0") result->image_position_sigma[pb.owner][1] = sig[i];
+          if (name == "Z0") result->image_position_sigma[pb.owner][2] = sig[i];
+        }
+        // The rotation: ω φ κ from the quaternion's tangent covariance.
+        for (int o : pb.quaternion_offsets) {
+          const int t = manifolds[bi]->QuaternionTangent(o);
+          if (t < 0) continue;
+          const int m = manifolds[bi]->TangentSize();
+          Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ct(m, m);
+          covariance.GetCovarianceBlockInTangentSpace(pb.values.data(), pb.values.data(), Ct.data());
+          const Eigen::Vector4d q(pb.values[o], pb.values[o + 1], pb.values[o + 2], pb.values[o + 3]);
+          result->image_rotation_sigma[pb.owner] = s0 * RotationSigma(q, Ct.block<3, 3>(t, t));
         }
       }
       for (ParamEstimate& e : result->camera_params) {

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <map>
+#include <sstream>
 
 namespace uniat::adjust {
 
@@ -12,6 +14,20 @@ bool ParameterBlock::AnyFree() const {
 
 bool ParameterBlock::AllFree() const {
   return std::find(free.begin(), free.end(), false) == free.end();
+}
+
+int ParameterBlock::QuaternionAt(int i) const {
+  for (size_t r = 0; r < quaternion_offsets.size(); ++r) {
+    if (i >= quaternion_offsets[r] && i < quaternion_offsets[r] + 4) return static_cast<int>(r);
+  }
+  return -1;
+}
+
+int ParameterBlock::TangentSize() const {
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(free.size()); ++i) n += free[i] ? 1 : 0;
+  for (int o : quaternion_offsets) n -= free[o] ? 1 : 0;  // the unit norm
+  return n;
 }
 
 namespace {
@@ -128,22 +144,21 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
           for (int q : quaternions) {
             if (p >= q && p < q + 4) quaternion_start = q;
           }
-          const std::string block_key =
-              owner_key + "|" + stage_key + (quaternion_start >= 0
-                                                 ? "|q" + std::to_string(quaternion_start)
-                                                 : std::string("|main"));
+          const std::string block_key = owner_key;
           auto b = block_ids.find(block_key);
           if (b == block_ids.end()) {
             ParameterBlock pb;
-            pb.name = (scope == ParamScope::kImage    ? "image " + image.id
-                       : scope == ParamScope::kCamera ? "camera " + camera.id
-                                                      : std::string("object system")) +
-                      " " + stage.model->name() + (quaternion_start >= 0 ? " rotation" : "");
-            pb.quaternion = quaternion_start >= 0;
+            pb.name = scope == ParamScope::kImage    ? "image " + image.id
+                      : scope == ParamScope::kCamera ? "camera " + camera.id
+                                                     : std::string("object system");
             pb.scope = scope;
             pb.owner = owner;
             b = block_ids.emplace(block_key, static_cast<int>(s.blocks_.size())).first;
             s.blocks_.push_back(pb);
+          }
+          if (quaternion_start == p) {
+            s.blocks_[b->second].quaternion_offsets.push_back(
+                static_cast<int>(s.blocks_[b->second].values.size()));
           }
           ParameterBlock& pb = s.blocks_[b->second];
           const ParamFreedom& freedom = scope == ParamScope::kImage    ? image.freedom
@@ -153,7 +168,7 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
                                                              block.object_system_freedom.size()))
                                             ? block.object_system_freedom[stage.index]
                                             : ParamFreedom{};
-          const std::string free_name = pb.quaternion ? "rotation" : info[p].name;
+          const std::string free_name = quaternion_start >= 0 ? "rotation" : info[p].name;
           pb.param_names.push_back(info[p].name);
           pb.values.push_back(values[p]);
           pb.free.push_back(freedom.IsFree(free_name, info[p].adjustable));
@@ -166,10 +181,11 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
           // Relative: distortion coefficients are tiny (k2 ~ 1e-19 px^-4).
           if (std::abs(existing - values[p]) >
               1e-12 * std::max(std::abs(existing), std::abs(values[p]))) {
-            *error = "image " + image.id + ": " + stage.model->name() + " parameter " +
-                     info[p].name + " = " + std::to_string(values[p]) +
-                     " differs from the value shared in '" + pb.name + "' (" +
-                     std::to_string(existing) + ")";
+            std::ostringstream why;
+            why << std::setprecision(17) << "image " << image.id << ": " << stage.model->name()
+                << " parameter " << info[p].name << " = " << values[p]
+                << " differs from the value shared in '" << pb.name << "' (" << existing << ")";
+            *error = why.str();
             return false;
           }
         }
@@ -220,10 +236,7 @@ std::vector<bool> ParameterSpace::CopyToChains(Block* block) const {
 
 int ParameterSpace::num_free_params() const {
   int n = 0;
-  for (const ParameterBlock& b : blocks_) {
-    for (bool f : b.free) n += f ? 1 : 0;
-    if (b.quaternion && b.AllFree()) n -= 1;  // the unit norm
-  }
+  for (const ParameterBlock& b : blocks_) n += b.TangentSize();
   return n;
 }
 

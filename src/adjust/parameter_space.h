@@ -3,10 +3,12 @@
 // Every parameter of every chain stage has a scope (models/model.h
 // ParamScope): per image (exterior orientation), per camera (interior
 // orientation, distortion: shared by the camera's images) or per block (the
-// object system). Parameters of one stage and scope owner form one Ceres
-// parameter block; a unit-quaternion run (qw qx qy qz) is a block of its own
-// on ceres::QuaternionManifold. A correction parameter named like a taking
-// parameter of the same camera (Brown's xp_H, yp_H) is the same parameter.
+// object system). All parameters of one scope owner, over all stages, form
+// ONE Ceres parameter block (an image's exterior orientation, a camera's
+// calibration): few, larger blocks keep Ceres' Schur elimination cheap. A
+// unit-quaternion run (qw qx qy qz) inside a block moves on the quaternion
+// manifold. A correction parameter named like a taking parameter of the same
+// camera (Brown's xp_H, yp_H) is the same parameter.
 //
 // ColumnMap: for each column of an image's chain parameter Jacobian
 // (ImageChain::ParamNames order), the block it lives in and its index there.
@@ -24,16 +26,22 @@
 namespace uniat::adjust {
 
 struct ParameterBlock {
-  std::string name;                      // e.g. "image 101 frame", "camera dmc brown"
-  std::vector<std::string> param_names;  // e.g. X0 Y0 Z0; qw qx qy qz; k1 k2
+  std::string name;                      // e.g. "image 101", "camera dmc"
+  std::vector<std::string> param_names;  // e.g. X0 Y0 Z0 qw qx qy qz; c xp_H yp_H k1 k2 k3 p1 p2
   std::vector<double> values;
   std::vector<bool> free;
-  bool quaternion = false;  // qw qx qy qz
+  // Offsets of unit-quaternion runs [o, o+4) in the block (free or fixed
+  // as a whole, named "rotation" in free/fixed lists).
+  std::vector<int> quaternion_offsets;
   models::ParamScope scope = models::ParamScope::kImage;
   int owner = -1;  // image or camera index (-1 for block scope)
 
   bool AnyFree() const;
   bool AllFree() const;
+  // Degrees of freedom: free scalars, and 3 per free quaternion run.
+  int TangentSize() const;
+  // Index of the quaternion run containing parameter i, or -1.
+  int QuaternionAt(int i) const;
 };
 
 struct ColumnMap {

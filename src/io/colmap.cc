@@ -1,6 +1,7 @@
 #include "io/colmap.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -277,7 +278,7 @@ std::vector<ColmapImage> ReadImages(const std::string& path, const std::vector<C
     for (int i = 0; i < 3; ++i) im.t[i] = Number(path, n, f[5 + i], tn[i]);
     const double norm = std::sqrt(im.q[0] * im.q[0] + im.q[1] * im.q[1] + im.q[2] * im.q[2] + im.q[3] * im.q[3]);
     if (!(norm > 0.0) || !std::isfinite(norm)) {
-      throw ReadError(path, n, "image " + std::to_string(im.id) + ": the quaternion QW QX QY QZ is zero");
+      throw ReadError(path, n, "image " + std::to_string(im.id) + ": the quaternion QW QX QY QZ must have a non-zero, finite norm");
     }
     if (std::abs(norm - 1.0) > 1e-6) ++not_unit;
     for (double& v : im.q) v /= norm;

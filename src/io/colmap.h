@@ -47,10 +47,11 @@
 // cartesian system with camera unit px. Per camera the model is OPENCV if
 // p1 or p2 ≠ 0, else RADIAL if k2 ≠ 0, else SIMPLE_RADIAL if k1 ≠ 0, else
 // SIMPLE_PINHOLE. A camera with an extent [xmin, ymin, xmax, ymax] gets
-// WIDTH = xmax − xmin, HEIGHT = ymax − ymin (rounded up to integers) and its
-// top-left corner (xmin, ymax) becomes COLMAP's origin: u = x' − xmin,
-// v = ymax − y', cx = x'_H − xmin, cy = ymax − y'_H — an exact translation, the
-// identity for the extents ReadColmap makes. A camera without extent (BAL)
+// WIDTH = xmax − xmin, HEIGHT = ymax − ymin (integers to 1e-9 relative are
+// taken as such, others rounded up) and its top-left corner (xmin, ymax)
+// becomes COLMAP's origin: u = x' − xmin, v = ymax − y', cx = x'_H − xmin,
+// cy = ymax − y'_H — an exact translation, the identity for the extents
+// ReadColmap makes. A camera without extent (BAL)
 // keeps its coordinates (u = x', v = −y'; a BAL principal point 0 gives
 // cx = cy = 0, which COLMAP's bundle adjuster accepts) and WIDTH × HEIGHT is
 // the size of the bounding box of its observations (at least 1 × 1). Ids:
@@ -58,8 +59,13 @@
 // are distinct unsigned integers COLMAP can hold, else 1, 2, 3 ... in block
 // order; NAME is the given name or the image id. Points get colour 0 0 0 and
 // ERROR = their mean reprojection error (px, −1 if a ray does not project).
-// Not represented (silently dropped): σ, control/check kinds and reference
-// coordinates, priors, free/fixed lists, cameras without images.
+// POINTS2D list each image's observations in block order (so a block read
+// back has its observations grouped by image). Not represented (silently
+// dropped): σ, control/check kinds and reference coordinates, priors,
+// free/fixed lists, cameras without images. COLMAP reads cameras.bin etc.
+// in preference to the text files: do not write into a folder that holds a
+// binary model. Double precision: COLMAP's R·X + t cancels terms of the
+// size of the object coordinates (UTM: ~1e-8 px at c/Z ≈ 11 px/m).
 
 #ifndef UNIAT_IO_COLMAP_H_
 #define UNIAT_IO_COLMAP_H_
