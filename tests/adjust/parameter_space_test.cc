@@ -1,19 +1,23 @@
 // adjust/parameter_space.h: the adjustment's parameter blocks.
 //
 // On a small simulated frame block (one camera "cam", frame F + Brown G, U
-// identity) the space must hold, per image, one position block (X0 Y0 Z0)
-// and one rotation block (qw qx qy qz, quaternion), and per camera one frame
-// interior block (c xp_H yp_H) shared by all its images and one Brown block
-// without xp_H/yp_H: Brown's distortion centre is the frame's principal point
-// (the same slots). Freedom follows the models' ParamInfo defaults and the
-// camera's / image's ParamFreedom ("rotation" names the quaternion run).
-// CopyToChains writes the blocks back into the chains, refreshing and
-// reporting exactly the images whose values changed; disagreeing camera
-// parameters make Build fail with a message naming the image and parameter.
+// identity) the space must hold one block per scope owner over all chain
+// stages: per image one block "image <id>" (X0 Y0 Z0 qw qx qy qz, the
+// quaternion run at offset 3) and per camera one block "camera <id>" (c xp_H
+// yp_H k1 k2 k3 p1 p2) shared by all its images: Brown's distortion centre is
+// the frame's principal point (the same slots of that block). Object-system
+// (U) parameters form one block "object system". Freedom follows the
+// models' ParamInfo defaults and the camera's / image's ParamFreedom
+// ("rotation" names the quaternion run, which is free or fixed as a whole
+// and counts 3 degrees of freedom). CopyToChains writes the blocks back into
+// the chains, refreshing and reporting exactly the images whose values
+// changed; disagreeing shared parameters make Build fail with a message
+// naming the image, the parameter and the shared block.
 
 #include "adjust/parameter_space.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,96 +66,132 @@ ParameterSpace BuildOrDie(const Block& block) {
   return space;
 }
 
-TEST(ParameterSpace, OnePositionAndOneQuaternionBlockPerImageAndSharedCameraBlocks) {
+const std::vector<std::string> kImageNames = {"X0", "Y0", "Z0", "qw", "qx", "qy", "qz"};
+const std::vector<std::string> kCameraNames = {"c", "xp_H", "yp_H", "k1", "k2", "k3", "p1", "p2"};
+
+TEST(ParameterSpace, OneBlockPerImageAndOneSharedCameraBlock) {
   const SimulatedBlock sim = SmallSim();
   const Block& block = sim.block;
   ASSERT_EQ(block.images.size(), 6u);
+  ASSERT_EQ(block.cameras.size(), 1u);
   ASSERT_EQ(block.images[0].chain.num_params(), kNumColumns);
   const ParameterSpace space = BuildOrDie(block);
   const int n = static_cast<int>(block.images.size());
-  // 2 per image + frame interior + Brown for the one camera.
-  ASSERT_EQ(static_cast<int>(space.blocks().size()), 2 * n + 2) << Names(space);
+  // One per image + one for the one camera.
+  ASSERT_EQ(static_cast<int>(space.blocks().size()), n + 1) << Names(space);
 
-  const int interior = FindBlock(space, "camera cam frame");
-  const int brown = FindBlock(space, "camera cam brown");
-  ASSERT_GE(interior, 0) << Names(space);
-  ASSERT_GE(brown, 0) << Names(space);
-  const ParameterBlock& ib = space.blocks()[interior];
-  EXPECT_EQ(ib.param_names, (std::vector<std::string>{"c", "xp_H", "yp_H"}));
-  EXPECT_FALSE(ib.quaternion);
-  EXPECT_EQ(ib.scope, models::ParamScope::kCamera);
-  EXPECT_EQ(ib.owner, 0);
-  const ParameterBlock& bb = space.blocks()[brown];
-  // xp_H / yp_H are the frame's; the Brown block holds only the distortion terms.
-  EXPECT_EQ(bb.param_names, (std::vector<std::string>{"k1", "k2", "k3", "p1", "p2"}));
-  EXPECT_EQ(bb.scope, models::ParamScope::kCamera);
+  const int camera = FindBlock(space, "camera cam");
+  ASSERT_GE(camera, 0) << Names(space);
+  const ParameterBlock& cb = space.blocks()[camera];
+  // Frame interior, then Brown's own terms: Brown's xp_H / yp_H are the
+  // frame's and get no slots of their own.
+  EXPECT_EQ(cb.param_names, kCameraNames);
+  EXPECT_EQ(cb.free.size(), cb.param_names.size());
+  EXPECT_TRUE(cb.quaternion_offsets.empty());
+  for (int i = 0; i < static_cast<int>(cb.param_names.size()); ++i) {
+    EXPECT_EQ(cb.QuaternionAt(i), -1) << cb.param_names[i];
+  }
+  EXPECT_EQ(cb.scope, models::ParamScope::kCamera);
+  EXPECT_EQ(cb.param_scopes, std::vector<models::ParamScope>(8, models::ParamScope::kCamera));
+  EXPECT_EQ(cb.owner, 0);
+  // Values are the chain's, exactly (copied, not recomputed).
+  const auto& f0 = block.images[0].chain.F().params;
   const auto& g0 = block.images[0].chain.G()[0].params;
-  EXPECT_EQ(bb.values, (std::vector<double>{g0[2], g0[3], g0[4], g0[5], g0[6]}));
+  // The simulation's Brown centre is the principal point (else Build fails).
+  ASSERT_EQ(g0[0], f0[kXpH]);
+  ASSERT_EQ(g0[1], f0[kYpH]);
+  EXPECT_EQ(cb.values, (std::vector<double>{f0[7], f0[8], f0[9], g0[2], g0[3], g0[4], g0[5],
+                                            g0[6]}));
 
   for (int j = 0; j < n; ++j) {
     const Image& image = block.images[j];
-    const int pos = FindBlock(space, "image " + image.id + " frame");
-    const int rot = FindBlock(space, "image " + image.id + " frame rotation");
-    ASSERT_GE(pos, 0) << image.id << ": " << Names(space);
-    ASSERT_GE(rot, 0) << image.id << ": " << Names(space);
-    const ParameterBlock& pb = space.blocks()[pos];
-    const ParameterBlock& rb = space.blocks()[rot];
-    EXPECT_EQ(pb.param_names, (std::vector<std::string>{"X0", "Y0", "Z0"}));
-    EXPECT_FALSE(pb.quaternion);
-    EXPECT_EQ(pb.scope, models::ParamScope::kImage);
-    EXPECT_EQ(pb.owner, j);
-    EXPECT_EQ(rb.param_names, (std::vector<std::string>{"qw", "qx", "qy", "qz"}));
-    EXPECT_TRUE(rb.quaternion);
-    EXPECT_EQ(rb.owner, j);
-    // Values are the chain's, exactly (copied, not recomputed).
+    const int ib_id = FindBlock(space, "image " + image.id);
+    ASSERT_GE(ib_id, 0) << image.id << ": " << Names(space);
+    ASSERT_NE(ib_id, camera);
+    const ParameterBlock& ib = space.blocks()[ib_id];
+    EXPECT_EQ(ib.param_names, kImageNames);
+    EXPECT_EQ(ib.free.size(), ib.param_names.size());
+    EXPECT_EQ(ib.quaternion_offsets, (std::vector<int>{3}));
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_EQ(ib.QuaternionAt(i), i >= 3 ? 0 : -1) << image.id << " " << ib.param_names[i];
+    }
+    EXPECT_EQ(ib.scope, models::ParamScope::kImage);
+    EXPECT_EQ(ib.param_scopes, std::vector<models::ParamScope>(7, models::ParamScope::kImage));
+    EXPECT_EQ(ib.owner, j);
     const auto& f = image.chain.F().params;
-    EXPECT_EQ(pb.values, (std::vector<double>{f[0], f[1], f[2]}));
-    EXPECT_EQ(rb.values, (std::vector<double>{f[3], f[4], f[5], f[6]}));
-    EXPECT_EQ(space.blocks()[interior].values, (std::vector<double>{f[7], f[8], f[9]}));
-    // The image reads its two blocks and the camera's two, in first-use order.
-    EXPECT_EQ(space.image_blocks(j), (std::vector<int>{pos, rot, interior, brown}));
+    const auto& g = image.chain.G()[0].params;
+    EXPECT_EQ(ib.values, (std::vector<double>{f[0], f[1], f[2], f[3], f[4], f[5], f[6]}));
+    EXPECT_EQ(cb.values,
+              (std::vector<double>{f[7], f[8], f[9], g[2], g[3], g[4], g[5], g[6]}));
+    // The image reads its own block and the camera's, in first-use order.
+    EXPECT_EQ(space.image_blocks(j), (std::vector<int>{ib_id, camera}));
   }
+  // Every block belongs to exactly one owner: n distinct image blocks.
+  std::vector<int> owners;
+  for (const ParameterBlock& b : space.blocks()) {
+    if (b.scope == models::ParamScope::kImage) owners.push_back(b.owner);
+  }
+  std::sort(owners.begin(), owners.end());
+  EXPECT_EQ(owners, (std::vector<int>{0, 1, 2, 3, 4, 5}));
 }
 
 TEST(ParameterSpace, ColumnMapTiesBrownCentreToTheFramePrincipalPoint) {
   const SimulatedBlock sim = SmallSim();
   const ParameterSpace space = BuildOrDie(sim.block);
-  const int interior = FindBlock(space, "camera cam frame");
-  const int brown = FindBlock(space, "camera cam brown");
+  const int camera = FindBlock(space, "camera cam");
+  ASSERT_GE(camera, 0) << Names(space);
   for (int j = 0; j < static_cast<int>(sim.block.images.size()); ++j) {
     const ColumnMap& map = space.columns(j);
     ASSERT_EQ(map.block.size(), static_cast<size_t>(kNumColumns));
     ASSERT_EQ(map.index.size(), static_cast<size_t>(kNumColumns));
-    const int pos = FindBlock(space, "image " + sim.block.images[j].id + " frame");
-    const int rot = FindBlock(space, "image " + sim.block.images[j].id + " frame rotation");
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(map.block[kX0 + a], pos);
-      EXPECT_EQ(map.index[kX0 + a], a);
+    const int image = FindBlock(space, "image " + sim.block.images[j].id);
+    ASSERT_GE(image, 0) << Names(space);
+    // X0 Y0 Z0 qw qx qy qz -> image block 0..6.
+    for (int a = 0; a < 7; ++a) {
+      EXPECT_EQ(map.block[kX0 + a], image) << "image " << j << " column " << kX0 + a;
+      EXPECT_EQ(map.index[kX0 + a], a) << "image " << j << " column " << kX0 + a;
     }
-    for (int a = 0; a < 4; ++a) {
-      EXPECT_EQ(map.block[kQw + a], rot);
-      EXPECT_EQ(map.index[kQw + a], a);
-    }
+    EXPECT_EQ(space.blocks()[image].QuaternionAt(map.index[kQw]), 0);
+    // c xp_H yp_H -> camera block 0..2.
     for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(map.block[kC + a], interior);
-      EXPECT_EQ(map.index[kC + a], a);
+      EXPECT_EQ(map.block[kC + a], camera) << "image " << j;
+      EXPECT_EQ(map.index[kC + a], a) << "image " << j;
     }
     // brown.xp_H, brown.yp_H -> the frame's xp_H, yp_H slots.
-    EXPECT_EQ(map.block[kBrown + 0], interior) << "image " << j;
-    EXPECT_EQ(map.index[kBrown + 0], kXpH - kC);
-    EXPECT_EQ(map.block[kBrown + 1], interior) << "image " << j;
-    EXPECT_EQ(map.index[kBrown + 1], kYpH - kC);
+    EXPECT_EQ(map.block[kBrown + 0], camera) << "image " << j;
+    EXPECT_EQ(map.index[kBrown + 0], map.index[kXpH]) << "image " << j;
+    EXPECT_EQ(map.index[kBrown + 0], 1);
+    EXPECT_EQ(map.block[kBrown + 1], camera) << "image " << j;
+    EXPECT_EQ(map.index[kBrown + 1], map.index[kYpH]) << "image " << j;
+    EXPECT_EQ(map.index[kBrown + 1], 2);
+    // k1 k2 k3 p1 p2 -> camera block 3..7.
     for (int a = 0; a < 5; ++a) {
-      EXPECT_EQ(map.block[kBrown + 2 + a], brown);
-      EXPECT_EQ(map.index[kBrown + 2 + a], a);
+      EXPECT_EQ(map.block[kBrown + 2 + a], camera) << "image " << j;
+      EXPECT_EQ(map.index[kBrown + 2 + a], 3 + a) << "image " << j;
+    }
+    // Each column's slot carries that column's name.
+    const std::vector<std::string> names = sim.block.images[j].chain.ParamNames();
+    ASSERT_EQ(names.size(), static_cast<size_t>(kNumColumns));
+    for (int c = 0; c < kNumColumns; ++c) {
+      const std::string& slot = space.blocks()[map.block[c]].param_names[map.index[c]];
+      const std::string suffix = "." + slot;
+      ASSERT_GE(names[c].size(), suffix.size());
+      EXPECT_EQ(names[c].substr(names[c].size() - suffix.size()), suffix)
+          << "column " << c << " " << names[c] << " -> slot " << slot;
     }
     int b = -1, i = -1;
     ASSERT_TRUE(space.FindFParam(sim.block, j, "c", &b, &i));
-    EXPECT_EQ(b, interior);
+    EXPECT_EQ(b, camera);
     EXPECT_EQ(i, 0);
-    ASSERT_TRUE(space.FindFParam(sim.block, j, "Z0", &b, &i));
-    EXPECT_EQ(b, pos);
+    ASSERT_TRUE(space.FindFParam(sim.block, j, "yp_H", &b, &i));
+    EXPECT_EQ(b, camera);
     EXPECT_EQ(i, 2);
+    ASSERT_TRUE(space.FindFParam(sim.block, j, "Z0", &b, &i));
+    EXPECT_EQ(b, image);
+    EXPECT_EQ(i, 2);
+    ASSERT_TRUE(space.FindFParam(sim.block, j, "qz", &b, &i));
+    EXPECT_EQ(b, image);
+    EXPECT_EQ(i, 6);
     EXPECT_FALSE(space.FindFParam(sim.block, j, "k1", &b, &i));  // a G parameter
   }
 }
@@ -159,17 +199,21 @@ TEST(ParameterSpace, ColumnMapTiesBrownCentreToTheFramePrincipalPoint) {
 TEST(ParameterSpace, FreedomFollowsParamInfoDefaults) {
   const SimulatedBlock sim = SmallSim();
   const ParameterSpace space = BuildOrDie(sim.block);
+  ASSERT_EQ(space.blocks().size(), 7u) << Names(space);
   for (const ParameterBlock& b : space.blocks()) {
     ASSERT_EQ(b.free.size(), b.values.size()) << b.name;
     if (b.scope == models::ParamScope::kImage) {
       // Frame: X0 Y0 Z0 and the quaternion are adjustable by default.
       EXPECT_TRUE(b.AllFree()) << b.name;
+      // 3 position + 3 rotation (4 quaternion entries minus the norm).
+      EXPECT_EQ(b.TangentSize(), 6) << b.name;
     } else {
       // Frame c xp_H yp_H and all Brown terms are fixed by default.
+      EXPECT_EQ(b.scope, models::ParamScope::kCamera) << b.name;
       EXPECT_FALSE(b.AnyFree()) << b.name;
+      EXPECT_EQ(b.TangentSize(), 0) << b.name;
     }
   }
-  // 6 images x (3 position + 3 rotation: 4 quaternion entries minus the norm).
   EXPECT_EQ(space.num_free_params(), 6 * 6);
 }
 
@@ -183,23 +227,37 @@ TEST(ParameterSpace, CameraAndImageFreedomOverrideTheDefaults) {
   block.images[0].freedom.fixed = {"Z0"};
   block.images[1].freedom.fixed = {"rotation"};
   block.images[2].freedom.fixed = {"qw"};  // not a name for the quaternion run
+  block.images[3].freedom.fixed = {"X0", "rotation"};
+  block.images[3].freedom.free = {"rotation"};  // fixed wins over free
   const ParameterSpace space = BuildOrDie(block);
   const auto& bs = space.blocks();
-  const ParameterBlock& ib = bs[FindBlock(space, "camera cam frame")];
-  EXPECT_EQ(ib.free, (std::vector<bool>{true, true, false}));  // c, xp_H, yp_H
-  const ParameterBlock& bb = bs[FindBlock(space, "camera cam brown")];
-  EXPECT_EQ(bb.free, (std::vector<bool>{true, false, false, false, false}));  // k1 only
-  const std::string id0 = block.images[0].id, id1 = block.images[1].id, id2 = block.images[2].id;
-  EXPECT_EQ(bs[FindBlock(space, "image " + id0 + " frame")].free,
-            (std::vector<bool>{true, true, false}));
-  EXPECT_TRUE(bs[FindBlock(space, "image " + id0 + " frame rotation")].AllFree());
-  EXPECT_TRUE(bs[FindBlock(space, "image " + id1 + " frame")].AllFree());
-  const ParameterBlock& r1 = bs[FindBlock(space, "image " + id1 + " frame rotation")];
-  EXPECT_FALSE(r1.AnyFree()) << "\"rotation\" fixes qw qx qy qz";
-  EXPECT_TRUE(bs[FindBlock(space, "image " + id2 + " frame rotation")].AllFree())
-      << "\"qw\" is not how the quaternion run is named";
-  // 36 defaults − Z0 of image 0 − 3 rotation of image 1 + c + xp_H + k1.
-  EXPECT_EQ(space.num_free_params(), 36 - 1 - 3 + 3);
+  const int camera = FindBlock(space, "camera cam");
+  ASSERT_GE(camera, 0) << Names(space);
+  const ParameterBlock& cb = bs[camera];
+  // c xp_H yp_H k1 k2 k3 p1 p2
+  EXPECT_EQ(cb.free, (std::vector<bool>{true, true, false, true, false, false, false, false}));
+  EXPECT_EQ(cb.TangentSize(), 3);
+  std::vector<int> ids;
+  for (int j = 0; j < 4; ++j) {
+    ids.push_back(FindBlock(space, "image " + block.images[j].id));
+    ASSERT_GE(ids.back(), 0) << Names(space);
+  }
+  const ParameterBlock& b0 = bs[ids[0]];
+  EXPECT_EQ(b0.free, (std::vector<bool>{true, true, false, true, true, true, true}));
+  EXPECT_EQ(b0.TangentSize(), 5);
+  const ParameterBlock& b1 = bs[ids[1]];
+  EXPECT_EQ(b1.free, (std::vector<bool>{true, true, true, false, false, false, false}))
+      << "\"rotation\" fixes qw qx qy qz";
+  EXPECT_EQ(b1.TangentSize(), 3);
+  const ParameterBlock& b2 = bs[ids[2]];
+  EXPECT_TRUE(b2.AllFree()) << "\"qw\" is not how the quaternion run is named";
+  EXPECT_EQ(b2.TangentSize(), 6);
+  const ParameterBlock& b3 = bs[ids[3]];
+  EXPECT_EQ(b3.free, (std::vector<bool>{false, true, true, false, false, false, false}));
+  EXPECT_EQ(b3.TangentSize(), 2);
+  // 36 defaults − Z0 of image 0 − 3 rotation of image 1 − X0 and 3 rotation
+  // of image 3 + c + xp_H + k1.
+  EXPECT_EQ(space.num_free_params(), 36 - 1 - 3 - 4 + 3);
 }
 
 TEST(ParameterSpace, CopyToChainsWritesBlocksAndReportsTheChangedImages) {
@@ -212,19 +270,24 @@ TEST(ParameterSpace, CopyToChainsWritesBlocksAndReportsTheChangedImages) {
   EXPECT_EQ(space.CopyToChains(&block), std::vector<bool>(n, false));
   for (int j = 0; j < n; ++j) {
     EXPECT_EQ(block.images[j].chain.F().params, before.images[j].chain.F().params);
+    EXPECT_EQ(block.images[j].chain.G()[0].params, before.images[j].chain.G()[0].params);
   }
 
-  // One image's position: only that image changes, and its chain is
-  // refreshed (the eye U would see is the new projection centre).
-  const int pos = FindBlock(space, "image " + block.images[2].id + " frame");
-  space.blocks()[pos].values = {500100.0, 5400200.0, 1700.0};
+  // One image's position and rotation: only that image changes, and its
+  // chain is refreshed (the eye U would see is the new projection centre).
+  const int image2 = FindBlock(space, "image " + block.images[2].id);
+  ASSERT_GE(image2, 0) << Names(space);
+  const double h = std::sqrt(0.5);
+  space.blocks()[image2].values = {500100.0, 5400200.0, 1700.0, h, 0.0, 0.0, h};
   std::vector<bool> expected(n, false);
   expected[2] = true;
   EXPECT_EQ(space.CopyToChains(&block), expected);
   const auto& f2 = block.images[2].chain.F().params;
-  EXPECT_EQ(f2[0], 500100.0);
-  EXPECT_EQ(f2[1], 5400200.0);
-  EXPECT_EQ(f2[2], 1700.0);
+  EXPECT_EQ(std::vector<double>(f2.begin(), f2.begin() + 7),
+            (std::vector<double>{500100.0, 5400200.0, 1700.0, h, 0.0, 0.0, h}));
+  EXPECT_EQ(std::vector<double>(f2.begin() + 7, f2.end()),
+            std::vector<double>(before.images[2].chain.F().params.begin() + 7,
+                                before.images[2].chain.F().params.end()));
   EXPECT_EQ(block.images[2].chain.eye(), Eigen::Vector3d(500100.0, 5400200.0, 1700.0));
   EXPECT_EQ(block.images[1].chain.F().params, before.images[1].chain.F().params);
   // A second copy without edits reports nothing.
@@ -232,17 +295,35 @@ TEST(ParameterSpace, CopyToChainsWritesBlocksAndReportsTheChangedImages) {
 
   // The camera's principal point: every image changes, in F and in Brown's
   // tied centre alike; and a Brown term reaches every image's G.
-  const int interior = FindBlock(space, "camera cam frame");
-  const int brown = FindBlock(space, "camera cam brown");
-  space.blocks()[interior].values[1] = 20.5;  // xp_H
-  space.blocks()[brown].values[0] = -4.0e-11;  // k1
+  const int camera = FindBlock(space, "camera cam");
+  ASSERT_GE(camera, 0) << Names(space);
+  space.blocks()[camera].values[1] = 20.5;     // xp_H
+  space.blocks()[camera].values[2] = -7.25;    // yp_H
+  space.blocks()[camera].values[3] = -4.0e-11;  // k1
+  space.blocks()[camera].values[7] = 3.0e-8;   // p2
   EXPECT_EQ(space.CopyToChains(&block), std::vector<bool>(n, true));
   for (int j = 0; j < n; ++j) {
     const auto& chain = block.images[j].chain;
     EXPECT_EQ(chain.F().params[kXpH], 20.5) << j;
+    EXPECT_EQ(chain.F().params[kYpH], -7.25) << j;
     EXPECT_EQ(chain.G()[0].params[0], 20.5) << j << ": Brown's centre is the principal point";
+    EXPECT_EQ(chain.G()[0].params[1], -7.25) << j << ": Brown's centre is the principal point";
     EXPECT_EQ(chain.G()[0].params[2], -4.0e-11) << j;
+    EXPECT_EQ(chain.G()[0].params[6], 3.0e-8) << j;
+    EXPECT_EQ(chain.G()[0].params[3], before.images[j].chain.G()[0].params[3]) << j;
     EXPECT_EQ(chain.F().params[kC], before.images[j].chain.F().params[kC]) << j;
+    if (j != 2) {
+      EXPECT_EQ(std::vector<double>(chain.F().params.begin(), chain.F().params.begin() + 7),
+                std::vector<double>(before.images[j].chain.F().params.begin(),
+                                    before.images[j].chain.F().params.begin() + 7))
+          << j;
+    }
+  }
+  // The space still matches the chains: a rebuild gives the same values.
+  const ParameterSpace again = BuildOrDie(block);
+  ASSERT_EQ(again.blocks().size(), space.blocks().size());
+  for (size_t b = 0; b < space.blocks().size(); ++b) {
+    EXPECT_EQ(again.blocks()[b].values, space.blocks()[b].values) << space.blocks()[b].name;
   }
 }
 
@@ -255,7 +336,7 @@ TEST(ParameterSpace, ImagesOfACameraThatDisagreeOnACameraParameterFail) {
     EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error));
     EXPECT_NE(error.find("image " + sim.block.images[3].id), std::string::npos) << error;
     EXPECT_NE(error.find("parameter c "), std::string::npos) << error;
-    EXPECT_NE(error.find("camera cam frame"), std::string::npos) << error;
+    EXPECT_NE(error.find("'camera cam'"), std::string::npos) << error;
   }
   {
     SimulatedBlock sim = SmallSim();
@@ -265,6 +346,7 @@ TEST(ParameterSpace, ImagesOfACameraThatDisagreeOnACameraParameterFail) {
     EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error));
     EXPECT_NE(error.find("image " + sim.block.images[4].id), std::string::npos) << error;
     EXPECT_NE(error.find("parameter k1 "), std::string::npos) << error;
+    EXPECT_NE(error.find("'camera cam'"), std::string::npos) << error;
   }
   {
     // Brown's centre differing from the image's own principal point is
@@ -274,7 +356,9 @@ TEST(ParameterSpace, ImagesOfACameraThatDisagreeOnACameraParameterFail) {
     ParameterSpace space;
     std::string error;
     EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error));
+    EXPECT_NE(error.find("image " + sim.block.images[0].id), std::string::npos) << error;
     EXPECT_NE(error.find("parameter yp_H "), std::string::npos) << error;
+    EXPECT_NE(error.find("'camera cam'"), std::string::npos) << error;
   }
   {
     // Rounding-level differences (1e-15 relative) are the same value: the
@@ -284,6 +368,15 @@ TEST(ParameterSpace, ImagesOfACameraThatDisagreeOnACameraParameterFail) {
     ParameterSpace space;
     std::string error;
     EXPECT_TRUE(ParameterSpace::Build(sim.block, &space, &error)) << error;
+  }
+  {
+    // ... but 1e-9 relative is a different value.
+    SimulatedBlock sim = SmallSim();
+    sim.block.images[5].chain.mutable_F_params()[kC] *= 1.0 + 1e-9;
+    ParameterSpace space;
+    std::string error;
+    EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error));
+    EXPECT_NE(error.find("parameter c "), std::string::npos) << error;
   }
 }
 
@@ -302,34 +395,85 @@ TEST(ParameterSpace, DisagreementOfTinyValuedParametersIsDetected) {
   EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error))
       << "image " << sim.block.images[4].id << " has k2 = " << 2.0 * k2 << ", the others " << k2;
   EXPECT_NE(error.find("parameter k2 "), std::string::npos) << error;
+  EXPECT_NE(error.find("'camera cam'"), std::string::npos) << error;
+}
+
+// U identity replaced by a Helmert transform on every image.
+void UseHelmert(Block* block, const std::vector<double>& u) {
+  std::shared_ptr<const models::ObjectTransform> helmert = models::MakeHelmertTransform();
+  for (Image& image : block->images) {
+    image.chain = models::ImageChain({{helmert, u}}, image.chain.F(), image.chain.G());
+  }
 }
 
 TEST(ParameterSpace, ObjectSystemParametersFormOneBlockScopeBlock) {
   SimulatedBlock sim = SmallSim();
   Block& block = sim.block;
-  std::shared_ptr<const models::ObjectTransform> helmert = models::MakeHelmertTransform();
   const std::vector<double> u = {1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0};
-  for (Image& image : block.images) {
-    image.chain = models::ImageChain({{helmert, u}}, image.chain.F(), image.chain.G());
-  }
+  UseHelmert(&block, u);
   block.object_system_freedom = {ParamFreedom{{"m", "Kappa"}, {}}};
-  const ParameterSpace space = BuildOrDie(block);
-  const int obj = FindBlock(space, "object system helmert");
+  ParameterSpace space = BuildOrDie(block);
+  // n images + 1 camera + 1 object system.
+  ASSERT_EQ(static_cast<int>(space.blocks().size()), 6 + 1 + 1) << Names(space);
+  const int obj = FindBlock(space, "object system");
+  const int camera = FindBlock(space, "camera cam");
   ASSERT_GE(obj, 0) << Names(space);
+  ASSERT_GE(camera, 0) << Names(space);
   const ParameterBlock& ob = space.blocks()[obj];
   EXPECT_EQ(ob.scope, models::ParamScope::kBlock);
   EXPECT_EQ(ob.owner, -1);
+  EXPECT_EQ(ob.param_scopes, std::vector<models::ParamScope>(7, models::ParamScope::kBlock));
+  EXPECT_EQ(ob.param_names,
+            (std::vector<std::string>{"xT", "yT", "zT", "m", "Omega", "Phi", "Kappa"}));
   EXPECT_EQ(ob.values, u);
+  EXPECT_TRUE(ob.quaternion_offsets.empty());
   EXPECT_EQ(ob.free, (std::vector<bool>{false, false, false, true, false, false, true}));
-  EXPECT_EQ(static_cast<int>(space.blocks().size()), 2 * 6 + 3);
+  EXPECT_EQ(ob.TangentSize(), 2);
+  EXPECT_EQ(space.blocks()[camera].param_names, kCameraNames);
   for (int j = 0; j < 6; ++j) {
+    const int image = FindBlock(space, "image " + block.images[j].id);
+    ASSERT_GE(image, 0) << Names(space);
+    EXPECT_EQ(space.blocks()[image].param_names, kImageNames);
+    EXPECT_EQ(space.blocks()[image].quaternion_offsets, (std::vector<int>{3}));
+    ASSERT_EQ(space.columns(j).block.size(), static_cast<size_t>(7 + kNumColumns));
     for (int a = 0; a < 7; ++a) {
       EXPECT_EQ(space.columns(j).block[a], obj);  // U columns come first
       EXPECT_EQ(space.columns(j).index[a], a);
     }
-    EXPECT_EQ(space.image_blocks(j).front(), obj);
+    for (int a = 0; a < 7; ++a) {
+      EXPECT_EQ(space.columns(j).block[7 + kX0 + a], image);
+      EXPECT_EQ(space.columns(j).index[7 + kX0 + a], a);
+    }
+    EXPECT_EQ(space.columns(j).block[7 + kBrown + 1], camera);
+    EXPECT_EQ(space.columns(j).index[7 + kBrown + 1], 2);  // Brown yp_H -> frame yp_H
+    EXPECT_EQ(space.columns(j).block[7 + kBrown + 2], camera);
+    EXPECT_EQ(space.columns(j).index[7 + kBrown + 2], 3);  // k1
+    EXPECT_EQ(space.image_blocks(j), (std::vector<int>{obj, image, camera}));
   }
   EXPECT_EQ(space.num_free_params(), 36 + 2);
+
+  // The object system is shared by every image.
+  space.blocks()[obj].values[0] = 4.5;
+  EXPECT_EQ(space.CopyToChains(&block), std::vector<bool>(6, true));
+  for (const Image& image : block.images) {
+    EXPECT_EQ(image.chain.U()[0].params[0], 4.5) << image.id;
+    EXPECT_EQ(std::vector<double>(image.chain.U()[0].params.begin() + 1,
+                                  image.chain.U()[0].params.end()),
+              std::vector<double>(u.begin() + 1, u.end()))
+        << image.id;
+  }
+}
+
+TEST(ParameterSpace, ImagesThatDisagreeOnTheObjectSystemFail) {
+  SimulatedBlock sim = SmallSim();
+  UseHelmert(&sim.block, {1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0});
+  sim.block.images[2].chain.mutable_U_params(0)[3] = 1.0 + 1e-6;  // m
+  ParameterSpace space;
+  std::string error;
+  EXPECT_FALSE(ParameterSpace::Build(sim.block, &space, &error));
+  EXPECT_NE(error.find("image " + sim.block.images[2].id), std::string::npos) << error;
+  EXPECT_NE(error.find("parameter m "), std::string::npos) << error;
+  EXPECT_NE(error.find("'object system'"), std::string::npos) << error;
 }
 
 }  // namespace
