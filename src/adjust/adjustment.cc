@@ -338,7 +338,9 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
   // First image: every image-scope block fixed.
   for (int b : space->image_blocks(0)) {
     ParameterBlock& pb = space->blocks()[b];
-    if (pb.scope == models::ParamScope::kImage) std::fill(pb.free.begin(), pb.free.end(), false);
+    for (size_t i = 0; i < pb.free.size(); ++i) {
+      if (pb.param_scopes[i] == models::ParamScope::kImage) pb.free[i] = false;
+    }
   }
   if (far < 0) return "free network: no second image with observations to fix the scale";
   const Eigen::Vector3d baseline = block.images[far].chain.eye() - c0;
@@ -835,8 +837,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   result->image_position_sigma.assign(num_images, Eigen::Vector3d::Zero());
   result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Zero());
   for (ParameterBlock& pb : space.blocks()) {
-    if (pb.scope == models::ParamScope::kImage) continue;
     for (size_t i = 0; i < pb.values.size(); ++i) {
+      if (pb.param_scopes[i] == models::ParamScope::kImage) continue;
       result->camera_params.push_back({pb.name, pb.param_names[i], pb.values[i], 0.0, pb.free[i]});
     }
   }

@@ -104,6 +104,8 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
   ParameterSpace s;
   std::map<std::string, int> block_ids;                 // block key -> id
   std::map<std::string, std::pair<int, int>> slots;     // slot key -> (block, index)
+  std::vector<int> images_of_camera(block.cameras.size(), 0);
+  for (const Image& image : block.images) ++images_of_camera[image.camera];
   for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
     const Image& image = block.images[j];
     const Camera& camera = block.cameras[image.camera];
@@ -121,9 +123,10 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
         const int owner = scope == ParamScope::kImage    ? j
                           : scope == ParamScope::kCamera ? image.camera
                                                          : -1;
-        const std::string owner_key = scope == ParamScope::kImage    ? "image:" + image.id
-                                      : scope == ParamScope::kCamera ? "camera:" + camera.id
-                                                                     : "block";
+        const bool single = scope == ParamScope::kCamera && images_of_camera[image.camera] == 1;
+        const std::string owner_key = scope == ParamScope::kImage || single ? "image:" + image.id
+                                      : scope == ParamScope::kCamera       ? "camera:" + camera.id
+                                                                           : "block";
         std::string stage_key = KindName(stage.kind) + std::to_string(stage.index) + ":" +
                                 stage.model->name();
         std::string slot_key = owner_key + "|" + stage_key + "|" + info[p].name;
@@ -148,11 +151,11 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
           auto b = block_ids.find(block_key);
           if (b == block_ids.end()) {
             ParameterBlock pb;
-            pb.name = scope == ParamScope::kImage    ? "image " + image.id
-                      : scope == ParamScope::kCamera ? "camera " + camera.id
-                                                     : std::string("object system");
-            pb.scope = scope;
-            pb.owner = owner;
+            pb.name = scope == ParamScope::kImage || single ? "image " + image.id
+                      : scope == ParamScope::kCamera       ? "camera " + camera.id
+                                                           : std::string("object system");
+            pb.scope = single ? ParamScope::kImage : scope;
+            pb.owner = single ? j : owner;
             b = block_ids.emplace(block_key, static_cast<int>(s.blocks_.size())).first;
             s.blocks_.push_back(pb);
           }
@@ -170,6 +173,7 @@ bool ParameterSpace::Build(const Block& block, ParameterSpace* space, std::strin
                                             : ParamFreedom{};
           const std::string free_name = quaternion_start >= 0 ? "rotation" : info[p].name;
           pb.param_names.push_back(info[p].name);
+          pb.param_scopes.push_back(scope);
           pb.values.push_back(values[p]);
           pb.free.push_back(freedom.IsFree(free_name, info[p].adjustable));
           slot = slots.emplace(slot_key, std::make_pair(b->second,

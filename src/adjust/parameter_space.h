@@ -5,7 +5,9 @@
 // orientation, distortion: shared by the camera's images) or per block (the
 // object system). All parameters of one scope owner, over all stages, form
 // ONE Ceres parameter block (an image's exterior orientation, a camera's
-// calibration): few, larger blocks keep Ceres' Schur elimination cheap. A
+// calibration; a camera with one image joins that image's block, as a BAL
+// camera is one block): few, larger blocks keep Ceres' Schur elimination
+// cheap. A
 // unit-quaternion run (qw qx qy qz) inside a block moves on the quaternion
 // manifold. A correction parameter named like a taking parameter of the same
 // camera (Brown's xp_H, yp_H) is the same parameter.
@@ -30,6 +32,9 @@ struct ParameterBlock {
   std::vector<std::string> param_names;  // e.g. X0 Y0 Z0 qw qx qy qz; c xp_H yp_H k1 k2 k3 p1 p2
   std::vector<double> values;
   std::vector<bool> free;
+  // Each parameter's own scope: a camera with a single image has its
+  // calibration in that image's block (scope kImage, entries kCamera).
+  std::vector<models::ParamScope> param_scopes;
   // Offsets of unit-quaternion runs [o, o+4) in the block (free or fixed
   // as a whole, named "rotation" in free/fixed lists).
   std::vector<int> quaternion_offsets;
