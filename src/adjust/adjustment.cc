@@ -308,7 +308,10 @@ ResidualLayout LayoutFor(const ParameterSpace& space, int j,
   for (size_t c = 0; c < map.block.size(); ++c) {
     layout.column_block[c] =
         static_cast<int>(std::find(used.begin(), used.end(), map.block[c]) - used.begin());
+    // Fixed entries have no Jacobian to write.
+    if (!blocks[map.block[c]].free[map.index[c]]) layout.column_block[c] = -1;
   }
+  layout.Finalise();
   return layout;
 }
 
@@ -625,12 +628,12 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     models::ImageChain* chain = &block->images[o.image].chain;
     ceres::CostFunction* cost;
     if (universal) {
-      auto* r = new UniversalResidual(chain, tables.table_ptr(o.image), layouts[o.image], o.xp,
+      auto* r = new UniversalResidual(chain, tables.table_ptr(o.image), &layouts[o.image], o.xp,
                                       sqrt_info);
       tables.AddResidual(o.image, o.point, r);
       cost = r;
     } else {
-      cost = new RigorousChainResidual(chain, layouts[o.image], o.xp, sqrt_info);
+      cost = new RigorousChainResidual(chain, &layouts[o.image], o.xp, sqrt_info);
     }
     std::vector<double*> blocks = {block->points[o.point].Xbar.data()};
     for (int b : space.image_blocks(o.image)) blocks.push_back(space.blocks()[b].values.data());

@@ -33,7 +33,7 @@ void SetBlockSizes(const ResidualLayout& layout, std::vector<int32_t>* sizes) {
 }
 
 // Writes −S·J_p into the parameter blocks' Jacobians (row-major 2 × size
-// each), adding the columns that share a slot.
+// each), adding the columns that share a slot; only mapped columns are read.
 void WriteStageJacobians(const ResidualLayout& layout, const Eigen::Matrix2d& S,
                          const models::ChainParamJacobian<2>& J_p, double** jacobians) {
   for (size_t b = 0; b < layout.block_sizes.size(); ++b) {
@@ -41,14 +41,13 @@ void WriteStageJacobians(const ResidualLayout& layout, const Eigen::Matrix2d& S,
       std::fill(jacobians[b + 1], jacobians[b + 1] + 2 * layout.block_sizes[b], 0.0);
     }
   }
-  const models::ChainParamJacobian<2> SJ = -S * J_p;  // no allocation
-  for (size_t c = 0; c < layout.column_block.size(); ++c) {
-    const int b = layout.column_block[c];
-    if (b < 0 || jacobians[b + 1] == nullptr) continue;
-    double* out = jacobians[b + 1];
-    const int size = layout.block_sizes[b], i = layout.column_index[c];
-    out[i] += SJ(0, c);
-    out[size + i] += SJ(1, c);
+  const double s00 = -S(0, 0), s01 = -S(0, 1), s10 = -S(1, 0), s11 = -S(1, 1);
+  for (const ResidualLayout::Entry& e : layout.entries) {
+    double* out = jacobians[e.block + 1];
+    if (out == nullptr) continue;
+    const double j0 = J_p(0, e.column), j1 = J_p(1, e.column);
+    out[e.index] += s00 * j0 + s01 * j1;
+    out[layout.block_sizes[e.block] + e.index] += s10 * j0 + s11 * j1;
   }
 }
 
@@ -78,6 +77,15 @@ std::vector<double*> ChainParameterBlocks(models::ImageChain* chain) {
   return blocks;
 }
 
+void ResidualLayout::Finalise() {
+  entries.clear();
+  for (size_t c = 0; c < column_block.size(); ++c) {
+    if (column_block[c] >= 0) {
+      entries.push_back({static_cast<int>(c), column_block[c], column_index[c]});
+    }
+  }
+}
+
 ResidualLayout ResidualLayout::Stages(const models::ImageChain& chain) {
   ResidualLayout layout;
   layout.column_block.assign(chain.num_params(), -1);
@@ -90,6 +98,7 @@ ResidualLayout ResidualLayout::Stages(const models::ImageChain& chain) {
       layout.column_index[columns[b].offset + i] = i;
     }
   }
+  layout.Finalise();
   return layout;
 }
 
@@ -109,10 +118,20 @@ UniversalResidual::UniversalResidual(const models::ImageChain* chain,
                                      const models::SegmentTable* table, ResidualLayout layout,
                                      const Eigen::Vector2d& xp_obs,
                                      const Eigen::Matrix2d& sqrt_info)
-    : chain_(chain), table_(table), layout_(std::move(layout)), xp_obs_(xp_obs),
-      sqrt_info_(sqrt_info) {
+    : chain_(chain), table_(table), owned_layout_(std::move(layout)), layout_(&owned_layout_),
+      xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  if (owned_layout_.entries.empty()) owned_layout_.Finalise();
   set_num_residuals(2);
-  SetBlockSizes(layout_, mutable_parameter_block_sizes());
+  SetBlockSizes(*layout_, mutable_parameter_block_sizes());
+}
+
+UniversalResidual::UniversalResidual(const models::ImageChain* chain,
+                                     const models::SegmentTable* table,
+                                     const ResidualLayout* layout, const Eigen::Vector2d& xp_obs,
+                                     const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), table_(table), layout_(layout), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  set_num_residuals(2);
+  SetBlockSizes(*layout_, mutable_parameter_block_sizes());
 }
 
 bool UniversalResidual::Evaluate(double const* const* parameters, double* residuals,
@@ -153,7 +172,7 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   J_all.setZero(2, chain_->num_params());
   J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
   if (num_G > 0) J_all.rightCols(num_G) = J_p;
-  WriteStageJacobians(layout_, sqrt_info_, J_all, jacobians);
+  WriteStageJacobians(*layout_, sqrt_info_, J_all, jacobians);
   return true;
 }
 
@@ -166,9 +185,20 @@ RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
                                              ResidualLayout layout,
                                              const Eigen::Vector2d& xp_obs,
                                              const Eigen::Matrix2d& sqrt_info)
-    : chain_(chain), layout_(std::move(layout)), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+    : chain_(chain), owned_layout_(std::move(layout)), layout_(&owned_layout_), xp_obs_(xp_obs),
+      sqrt_info_(sqrt_info) {
+  if (owned_layout_.entries.empty()) owned_layout_.Finalise();
   set_num_residuals(2);
-  SetBlockSizes(layout_, mutable_parameter_block_sizes());
+  SetBlockSizes(*layout_, mutable_parameter_block_sizes());
+}
+
+RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
+                                             const ResidualLayout* layout,
+                                             const Eigen::Vector2d& xp_obs,
+                                             const Eigen::Matrix2d& sqrt_info)
+    : chain_(chain), layout_(layout), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  set_num_residuals(2);
+  SetBlockSizes(*layout_, mutable_parameter_block_sizes());
 }
 
 bool RigorousChainResidual::Evaluate(double const* const* parameters, double* residuals,
@@ -191,7 +221,7 @@ bool RigorousChainResidual::Evaluate(double const* const* parameters, double* re
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
     J_X = -sqrt_info_ * d.J_X;
   }
-  WriteStageJacobians(layout_, sqrt_info_, d.J_p, jacobians);
+  WriteStageJacobians(*layout_, sqrt_info_, d.J_p, jacobians);
   return true;
 }
 

@@ -39,6 +39,13 @@ struct ResidualLayout {
   std::vector<int> block_sizes;   // the blocks after X̄
   std::vector<int> column_block;  // per chain column: position in block_sizes, or -1
   std::vector<int> column_index;  // per chain column: index within that block
+  // The mapped columns only, as (column, block, index): what the residual loops over.
+  struct Entry {
+    int column, block, index;
+  };
+  std::vector<Entry> entries;
+  // Fills `entries` from column_block / column_index.
+  void Finalise();
   // One block per chain stage that has parameters (ChainParameterBlocks).
   static ResidualLayout Stages(const models::ImageChain& chain);
 };
@@ -50,6 +57,11 @@ class UniversalResidual final : public ceres::CostFunction {
                     const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
   UniversalResidual(const models::ImageChain* chain, const models::SegmentTable* table,
                     ResidualLayout layout, const Eigen::Vector2d& xp_obs,
+                    const Eigen::Matrix2d& sqrt_info);
+  // With a layout shared by all residuals of an image (it must outlive them
+  // and be Finalise()d): keeps each residual small.
+  UniversalResidual(const models::ImageChain* chain, const models::SegmentTable* table,
+                    const ResidualLayout* layout, const Eigen::Vector2d& xp_obs,
                     const Eigen::Matrix2d& sqrt_info);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -63,7 +75,8 @@ class UniversalResidual final : public ceres::CostFunction {
  private:
   const models::ImageChain* chain_;
   const models::SegmentTable* table_;
-  ResidualLayout layout_;
+  ResidualLayout owned_layout_;
+  const ResidualLayout* layout_;
   Eigen::Vector2d xp_obs_;     // x'_k as measured (observed units)
   Eigen::Matrix2d sqrt_info_;  // Σ^(-1/2)
   int segment_ = -1;
@@ -79,12 +92,15 @@ class RigorousChainResidual final : public ceres::CostFunction {
                         const Eigen::Matrix2d& sqrt_info);
   RigorousChainResidual(const models::ImageChain* chain, ResidualLayout layout,
                         const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
+  RigorousChainResidual(const models::ImageChain* chain, const ResidualLayout* layout,
+                        const Eigen::Vector2d& xp_obs, const Eigen::Matrix2d& sqrt_info);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
  private:
   const models::ImageChain* chain_;
-  ResidualLayout layout_;
+  ResidualLayout owned_layout_;
+  const ResidualLayout* layout_;
   Eigen::Vector2d xp_obs_;
   Eigen::Matrix2d sqrt_info_;
 };
