@@ -8,12 +8,15 @@ UNIAT := $(BUILD)/apps/uniat
 DEMO := data/synthetic/frame-block/project.json
 COMPARE_DEMO := data/synthetic/frame-demo/project.json
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps bench-deps configure build test demo bench clean
 
 all: build
 
 deps:
 	@scripts/install-deps.sh
+
+bench-deps:
+	@scripts/install-bench-deps.sh
 
 configure: deps
 	@if [ ! -f $(BUILD)/build.ninja ]; then \
@@ -30,10 +33,11 @@ demo: build
 	$(UNIAT) compare $(COMPARE_DEMO)
 	$(UNIAT) adjust $(DEMO) --out=$(BUILD)/demo
 
-bench: build
+bench: build bench-deps
 	@mkdir -p $(BUILD)/bench
 	$(BUILD)/bench/projection_benchmark --benchmark_out=$(BUILD)/bench/projection.json \
 	  --benchmark_out_format=json
+	UNIAT=$(UNIAT) BUILD=$(BUILD) scripts/bench-bal.sh
 
 clean:
 	rm -rf $(BUILD)
