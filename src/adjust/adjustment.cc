@@ -318,8 +318,26 @@ ResidualLayout LayoutFor(const ParameterSpace& space, int j,
 // The block holding image j's rotation (quaternion) and its offset there;
 // false if the taking model has none.
 bool RotationOf(const Block& block, const ParameterSpace& space, int j, int* b, int* offset) {
-  if (!space.FindFParam(block, j, "qw", b, offset)) return false;
-  return space.blocks()[*b].QuaternionAt(*offset) >= 0;
+  const models::ImageChain& chain = block.images[j].chain;
+  const std::vector<int> runs = chain.F().model->quaternion_offsets();
+  if (runs.empty()) return false;
+  const ColumnMap& map = space.columns(j);
+  *b = map.block[chain.F_offset() + runs[0]];
+  *offset = map.index[chain.F_offset() + runs[0]];
+  return *b >= 0 && space.blocks()[*b].QuaternionAt(*offset) >= 0;
+}
+
+// The taking-model parameters that move the projection centre, from
+// TakingModel::ProjectionCentre's Jacobian: index p and ∂eye/∂p (3).
+std::vector<std::pair<int, Eigen::Vector3d>> PositionParams(const models::ImageChain& chain) {
+  std::vector<std::pair<int, Eigen::Vector3d>> out;
+  Eigen::Vector3d eye;
+  models::ParamJacobian<3> eye_p;
+  if (!chain.F().model->ProjectionCentre(chain.F().params.data(), &eye, &eye_p)) return out;
+  for (int p = 0; p < static_cast<int>(eye_p.cols()); ++p) {
+    if (eye_p.col(p).squaredNorm() > 0.0) out.push_back({p, eye_p.col(p)});
+  }
+  return out;
 }
 
 std::string ChooseDatum(const Block& block, ParameterSpace* space) {
@@ -346,17 +364,27 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
     }
   }
   if (far < 0) return "free network: no second image with observations to fix the scale";
-  const Eigen::Vector3d baseline = block.images[far].chain.eye() - c0;
-  int axis = 0;
-  baseline.cwiseAbs().maxCoeff(&axis);
-  const char* names[3] = {"X0", "Y0", "Z0"};
-  int b = -1, index = -1;
+  // Scale: the position parameter of the far image that moves its centre
+  // most along the baseline.
+  const Eigen::Vector3d baseline = (block.images[far].chain.eye() - c0).normalized();
+  const models::ImageChain& chain = block.images[far].chain;
+  int best_param = -1;
+  double best_dot = 0.0;
+  for (const auto& [p, d_eye] : PositionParams(chain)) {
+    const double dot = std::abs(baseline.dot(d_eye)) / d_eye.norm();
+    if (dot > best_dot) {
+      best_dot = dot;
+      best_param = p;
+    }
+  }
   std::string datum = "free network, minimal constraints: image " + block.images[0].id +
                       " exterior orientation fixed";
-  if (space->FindFParam(block, far, names[axis], &b, &index)) {
-    space->blocks()[b].free[index] = false;
-    datum += ", " + std::string(names[axis]) + " of image " + block.images[far].id +
-             " fixed (scale)";
+  if (best_param >= 0) {
+    const ColumnMap& map = space->columns(far);
+    const int b = map.block[chain.F_offset() + best_param];
+    space->blocks()[b].free[map.index[chain.F_offset() + best_param]] = false;
+    datum += ", " + chain.F().model->params_info()[best_param].name + " of image " +
+             block.images[far].id + " fixed (scale)";
   }
   return datum;
 }
@@ -547,7 +575,10 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     has_control = has_control || (block->points[i].kind == PointKind::kControl && determined[i]);
   }
   for (const ParamPrior& p : block->param_priors) {
-    has_position_prior = has_position_prior || p.param == "X0" || p.param == "Y0" || p.param == "Z0";
+    const int index = block->images[p.image].chain.F().model->ParamIndex(p.param);
+    for (const auto& [q, d_eye] : PositionParams(block->images[p.image].chain)) {
+      has_position_prior = has_position_prior || q == index;
+    }
   }
   for (const Image& image : block->images) user_fixed = user_fixed || !image.freedom.fixed.empty();
   if (has_control || has_position_prior) {
@@ -880,11 +911,18 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
         }
         block_sigma[&pb] = sig;
         if (pb.scope != models::ParamScope::kImage || pb.owner < 0) continue;
-        for (int i = 0; i < n; ++i) {
-          const std::string& name = pb.param_names[i];
-          if (name == "X0") result->image_position_sigma[pb.owner][0] = sig[i];
-          if (name == "Y0") result->image_position_sigma[pb.owner][1] = sig[i];
-          if (name == "Z0") result->image_position_sigma[pb.owner][2] = sig[i];
+        // σ of the projection centre: E·C·Eᵀ with E = ∂eye/∂(this block).
+        {
+          const models::ImageChain& chain = block->images[pb.owner].chain;
+          const ColumnMap& map = space.columns(pb.owner);
+          Eigen::Matrix<double, 3, Eigen::Dynamic> E = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n);
+          for (const auto& [p, d_eye] : PositionParams(chain)) {
+            if (map.block[chain.F_offset() + p] == static_cast<int>(bi)) {
+              E.col(map.index[chain.F_offset() + p]) += d_eye;
+            }
+          }
+          const Eigen::Matrix3d C_eye = E * C * E.transpose();
+          result->image_position_sigma[pb.owner] = s0 * C_eye.diagonal().cwiseMax(0.0).cwiseSqrt();
         }
         // The rotation: ω φ κ from the quaternion's tangent covariance.
         for (int o : pb.quaternion_offsets) {
