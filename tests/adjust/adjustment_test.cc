@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "adjust/simulate.h"
+#include "models/curvature_refraction_transform.h"
 #include "models/rotation.h"
 
 namespace uniat::adjust {
@@ -267,6 +268,49 @@ TEST(Adjustment, OptionsAreChecked) {
   EXPECT_TRUE(ParseLossKind("cauchy", &loss));
   EXPECT_EQ(loss, LossKind::kCauchy);
   EXPECT_FALSE(ParseLossKind("l1", &loss));
+}
+
+}  // namespace
+}  // namespace uniat::adjust
+
+namespace uniat::adjust {
+namespace {
+
+// A block seen through the paper's earth curvature + refraction U: the
+// tables are no longer exact (several segments per image), are rebuilt as
+// the solver moves, and the universal residual must still land on the
+// rigorous solution (to the table tolerance's effect, far below σ).
+TEST(Adjustment, UniversalAndRigorousAgreeThroughANonLinearObjectSystem) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(17));
+  std::shared_ptr<const models::ObjectTransform> U = models::MakeCurvatureRefractionTransform();
+  const Eigen::Vector3d centre = sim.block.points[0].Xbar;
+  for (Image& image : sim.block.images) {
+    image.chain = models::ImageChain({{U, {centre[0], centre[1], 6371000.0, 1.6e-5}}},
+                                     image.chain.F(), image.chain.G());
+  }
+  sim.block.table_options.tolerance = 1e-4;  // px
+  SimulatedBlock rigorous = sim;
+  AdjustOptions options = Quiet();
+  AdjustResult ru, rr;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &ru, &error)) << error;
+  options.residual = ResidualKind::kRigorous;
+  ASSERT_TRUE(Adjust(options, &rigorous.block, &rr, &error)) << error;
+  int multi_segment = 0;
+  for (int s : ru.segments) multi_segment += s > 1 ? 1 : 0;
+  EXPECT_GT(multi_segment, 0) << "the curvature-refraction tables should need several segments";
+  EXPECT_GT(ru.table_builds, static_cast<int>(sim.block.images.size()))
+      << "tables are rebuilt as the orientation moves";
+  // 1e-4 px of table error against σ = 0.5 px moves the solution by
+  // ~2e-4 of its σ; 1e-2 σ leaves room for the segment switching.
+  for (size_t i = 0; i < sim.block.points.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(std::abs(sim.block.points[i].Xbar[k] - rigorous.block.points[i].Xbar[k]),
+                1e-2 * rr.point_sigma[i][k])
+          << "point " << sim.block.points[i].id;
+    }
+  }
+  EXPECT_NEAR(ru.summary.final_cost, rr.summary.final_cost, 1e-4 * rr.summary.final_cost);
 }
 
 }  // namespace
