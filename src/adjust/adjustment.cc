@@ -213,6 +213,7 @@ class TableManager final : public ceres::EvaluationCallback {
   // Sticky segments at the current (accepted) point.
   void StickSegments() {
     for (int j = 0; j < static_cast<int>(residuals_.size()); ++j) {
+      if (tables_[j].num_segments() == 1) continue;  // nothing to choose
       for (const auto& [point, r] : residuals_[j]) {
         r->set_segment(tables_[j].FindIndex(block_->points[point].Xbar));
       }
