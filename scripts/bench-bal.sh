@@ -285,7 +285,7 @@ for problem in "${PROBLEMS[@]}"; do
   k="$name/bundle_adjuster"
   if [[ -z "$BA_SKIP" ]]; then
     medians "$k"
-    NOTE[$k]="Levenberg-Marquardt, no robust loss, no inner iterations; function/gradient tolerance 1e-16 (hard-coded in the example)"
+    NOTE[$k]="Levenberg-Marquardt, no robust loss, no inner iterations; function/gradient tolerance 1e-16 (fixed in the example source)"
   else
     NOTE[$k]="skipped: $BA_SKIP"
   fi

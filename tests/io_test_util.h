@@ -38,7 +38,7 @@ class ScopedTempDir {
     std::string base = ::testing::TempDir();
     if (base.empty()) base = "/tmp/";
     if (base.back() != '/') base += '/';
-    std::string pattern = base + "uniat_test_XXXXXX";
+    std::string pattern = base + "uniat_test_" + std::string(6, 'X');  // mkdtemp template
     std::vector<char> buffer(pattern.begin(), pattern.end());
     buffer.push_back('\0');
     const char* made = ::mkdtemp(buffer.data());

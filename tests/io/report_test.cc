@@ -139,7 +139,7 @@ TEST_F(Adjusted, ReportJsonHasTheRequiredKeysWithTheResultsValues) {
     EXPECT_EQ(im["observations"].get<int>(), r.images[i].observations);
     EXPECT_EQ(im["rms"].get<double>(), r.images[i].rms);
   }
-  // The values are the adjustment's, not placeholders: a converged
+  // The values are the adjustment's own, not defaults: a converged
   // adjustment of a correctly weighted block has σ0 near 1 (redundancy
   // ~700: ±0.06 at 2σ; 0.8-1.2 is loose), a cost that fell, and image
   // residuals below the simulated σ = 0.5 px.
