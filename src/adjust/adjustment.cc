@@ -150,14 +150,21 @@ struct AttitudePriorFunctor {
     for (int i = 0; i < 3; ++i) r[i] = aa[i] / T(sigma[i]);
     return true;
   }
-  // For ceres::DynamicAutoDiffCostFunction: the image's block, quaternion at `offset`.
+  // For ceres::DynamicAutoDiffCostFunction: the image block's corrections δ;
+  // the rotation is exp(δ[tangent..tangent+2])·q0.
   template <typename T>
   bool operator()(T const* const* blocks, T* r) const {
-    return Residual(blocks[0] + offset, r);
+    T e[4], q[4];
+    ceres::AngleAxisToQuaternion(blocks[0] + tangent, e);
+    const T q0[4] = {T(reference[0]), T(reference[1]), T(reference[2]), T(reference[3])};
+    ceres::QuaternionProduct(e, q0, q);
+    return Residual(q, r);
   }
   Eigen::Vector4d prior;
   Eigen::Vector3d sigma;
-  int offset = 0;
+  int offset = 0;   // the quaternion in the image's block
+  int tangent = 0;  // its corrections in δ
+  double reference[4] = {1, 0, 0, 0};
 };
 
 // The segment tables of all images, rebuilt when the solver moves.
@@ -173,6 +180,7 @@ class TableManager final : public ceres::EvaluationCallback {
 
   // Builds every table at the start values.
   bool Initialise(std::string* error) {
+    space_->ApplyCorrections();
     space_->CopyToChains(block_);
     if (!universal_) return true;
     for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
@@ -183,6 +191,7 @@ class TableManager final : public ceres::EvaluationCallback {
 
   void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool new_evaluation_point) override {
     if (!new_evaluation_point) return;
+    space_->ApplyCorrections();  // δ -> parameter values
     const std::vector<bool> changed = space_->CopyToChains(block_);
     if (!universal_) return;
     for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
@@ -298,21 +307,36 @@ class StickyCallback final : public ceres::IterationCallback {
   TableManager* tables_;
 };
 
+// Image j's residual layout over its correction blocks δ (blocks without
+// free entries take no part): scalar columns scaled by s, quaternion runs
+// through ∂q/∂δ.
 ResidualLayout LayoutFor(const ParameterSpace& space, int j,
                          const std::vector<ParameterBlock>& blocks) {
   ResidualLayout layout;
-  const std::vector<int>& used = space.image_blocks(j);
-  for (int b : used) layout.block_sizes.push_back(static_cast<int>(blocks[b].values.size()));
-  const ColumnMap& map = space.columns(j);
-  layout.column_block.resize(map.block.size());
-  layout.column_index = map.index;
-  for (size_t c = 0; c < map.block.size(); ++c) {
-    layout.column_block[c] =
-        static_cast<int>(std::find(used.begin(), used.end(), map.block[c]) - used.begin());
-    // Fixed entries have no Jacobian to write.
-    if (!blocks[map.block[c]].free[map.index[c]]) layout.column_block[c] = -1;
+  std::vector<int> position(blocks.size(), -1);
+  for (int b : space.image_blocks(j)) {
+    if (blocks[b].delta.empty()) continue;
+    position[b] = static_cast<int>(layout.block_sizes.size());
+    layout.block_sizes.push_back(static_cast<int>(blocks[b].delta.size()));
   }
-  layout.Finalise();
+  const ColumnMap& map = space.columns(j);
+  layout.column_block.assign(map.block.size(), -1);
+  layout.column_index.assign(map.block.size(), -1);
+  for (size_t c = 0; c < map.block.size(); ++c) {
+    const ParameterBlock& pb = blocks[map.block[c]];
+    const int i = map.index[c];
+    const int pos = position[map.block[c]];
+    if (pos < 0 || pb.tangent_index[i] < 0) continue;
+    layout.column_block[c] = pos;
+    layout.column_index[c] = pb.tangent_index[i];
+    const int run = pb.QuaternionAt(i);
+    if (run < 0) {
+      layout.entries.push_back({static_cast<int>(c), pos, pb.tangent_index[i], pb.scale[i]});
+    } else if (i == pb.quaternion_offsets[run]) {
+      layout.quaternion_entries.push_back(
+          {static_cast<int>(c), pos, pb.tangent_index[i], &pb.quaternion_jacobian[run]});
+    }
+  }
   return layout;
 }
 
@@ -390,89 +414,6 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
   return datum;
 }
 
-// The manifold of one parameter block: free scalars move scaled,
-// x ⊞ δ = x + s∘δ, quaternion runs on the unit sphere (Ceres'
-// QuaternionManifold), fixed entries not at all. With s_i ≈ 1/‖∂r/∂p_i‖
-// every tangent direction moves the whitened residuals by about one unit,
-// so the normal equations (and the covariance's rank test) are well
-// conditioned although parameters differ by many orders of magnitude
-// (k1 in px⁻², c in px).
-class BlockManifold final : public ceres::Manifold {
- public:
-  BlockManifold(const ParameterBlock& pb, std::vector<double> scale) : scale_(std::move(scale)) {
-    const int n = static_cast<int>(pb.values.size());
-    int t = 0;
-    for (int i = 0; i < n; ++i) {
-      const int run = pb.QuaternionAt(i);
-      if (run >= 0) {
-        if (i == pb.quaternion_offsets[run] && pb.free[i]) {
-          quaternions_.push_back({i, t});
-          t += 3;
-        }
-        continue;
-      }
-      if (pb.free[i]) scalars_.push_back({i, t++});
-    }
-    ambient_ = n;
-    tangent_ = t;
-  }
-  int AmbientSize() const override { return ambient_; }
-  int TangentSize() const override { return tangent_; }
-  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
-    std::copy(x, x + ambient_, x_plus_delta);
-    for (const auto& [a, t] : scalars_) x_plus_delta[a] += scale_[a] * delta[t];
-    for (const auto& [a, t] : quaternions_) {
-      if (!quaternion_.Plus(x + a, delta + t, x_plus_delta + a)) return false;
-    }
-    return true;
-  }
-  bool PlusJacobian(const double* x, double* jacobian) const override {
-    std::fill(jacobian, jacobian + ambient_ * tangent_, 0.0);
-    for (const auto& [a, t] : scalars_) jacobian[a * tangent_ + t] = scale_[a];
-    for (const auto& [a, t] : quaternions_) {
-      double J[12];
-      if (!quaternion_.PlusJacobian(x + a, J)) return false;
-      for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 3; ++c) jacobian[(a + r) * tangent_ + t + c] = J[3 * r + c];
-      }
-    }
-    return true;
-  }
-  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
-    for (const auto& [a, t] : scalars_) y_minus_x[t] = (y[a] - x[a]) / scale_[a];
-    for (const auto& [a, t] : quaternions_) {
-      if (!quaternion_.Minus(y + a, x + a, y_minus_x + t)) return false;
-    }
-    return true;
-  }
-  bool MinusJacobian(const double* x, double* jacobian) const override {
-    std::fill(jacobian, jacobian + tangent_ * ambient_, 0.0);
-    for (const auto& [a, t] : scalars_) jacobian[t * ambient_ + a] = 1.0 / scale_[a];
-    for (const auto& [a, t] : quaternions_) {
-      double J[12];
-      if (!quaternion_.MinusJacobian(x + a, J)) return false;
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 4; ++c) jacobian[(t + r) * ambient_ + a + c] = J[4 * r + c];
-      }
-    }
-    return true;
-  }
-  // Tangent offset of the quaternion run starting at ambient index a, or -1.
-  int QuaternionTangent(int a) const {
-    for (const auto& [qa, t] : quaternions_) {
-      if (qa == a) return t;
-    }
-    return -1;
-  }
-
- private:
-  std::vector<double> scale_;
-  std::vector<std::pair<int, int>> scalars_;      // (ambient, tangent)
-  std::vector<std::pair<int, int>> quaternions_;  // (ambient start, tangent start)
-  int ambient_ = 0, tangent_ = 0;
-  ceres::QuaternionManifold quaternion_;
-};
-
 // s_i = 1/RMS of the whitened residuals' derivative w.r.t. parameter i of
 // each block, from the chains at (a sample of) the observations.
 std::vector<std::vector<double>> ParameterScales(const Block& block, const ParameterSpace& space) {
@@ -501,43 +442,26 @@ std::vector<std::vector<double>> ParameterScales(const Block& block, const Param
   return scale;
 }
 
-// The block's manifold (owned by the problem), or null for a constant block.
-BlockManifold* SetManifold(ceres::Problem* problem, ParameterBlock& pb,
-                           const std::vector<double>& scale) {
-  double* data = pb.values.data();
-  if (pb.TangentSize() == 0) {
-    problem->SetParameterBlockConstant(data);
-    return nullptr;
-  }
-  auto* manifold = new BlockManifold(pb, scale);
-  problem->SetManifold(data, manifold);
-  return manifold;
-}
-
-// σ of ω φ κ from the tangent-space covariance of a quaternion block.
-Eigen::Vector3d RotationSigma(const Eigen::Vector4d& q, const Eigen::Matrix3d& tangent_cov) {
-  ceres::QuaternionManifold manifold;
-  double opk0[3];
-  models::OmegaPhiKappaFromQuaternion(q.data(), &opk0[0], &opk0[1], &opk0[2]);
+// σ of ω φ κ of quaternion run `run` from the covariance of its three
+// corrections: J·C·Jᵀ with J = ∂(ω, φ, κ)/∂δ by central differences of the
+// exact composition exp(δ)·q0.
+Eigen::Vector3d RotationSigma(const ParameterBlock& pb, int run, const Eigen::Matrix3d& cov_delta) {
+  const int t = pb.tangent_index[pb.quaternion_offsets[run]];
   Eigen::Matrix3d J;
   const double h = 1e-7;
   for (int k = 0; k < 3; ++k) {
-    double delta_plus[3] = {0, 0, 0}, delta_minus[3] = {0, 0, 0};
-    delta_plus[k] = h;
-    delta_minus[k] = -h;
-    Eigen::Vector4d qp, qm;
-    manifold.Plus(q.data(), delta_plus, qp.data());
-    manifold.Plus(q.data(), delta_minus, qm.data());
+    double dp[3] = {pb.delta[t], pb.delta[t + 1], pb.delta[t + 2]};
+    double dm[3] = {dp[0], dp[1], dp[2]};
+    dp[k] += h;
+    dm[k] -= h;
+    const Eigen::Vector4d qp = pb.QuaternionAtCorrection(run, dp);
+    const Eigen::Vector4d qm = pb.QuaternionAtCorrection(run, dm);
     double a[3], b[3];
     models::OmegaPhiKappaFromQuaternion(qp.data(), &a[0], &a[1], &a[2]);
     models::OmegaPhiKappaFromQuaternion(qm.data(), &b[0], &b[1], &b[2]);
-    for (int i = 0; i < 3; ++i) {
-      double d = a[i] - b[i];
-      d = std::remainder(d, 2.0 * M_PI);
-      J(i, k) = d / (2.0 * h);
-    }
+    for (int i = 0; i < 3; ++i) J(i, k) = std::remainder(a[i] - b[i], 2.0 * M_PI) / (2.0 * h);
   }
-  const Eigen::Matrix3d cov = J * tangent_cov * J.transpose();
+  const Eigen::Matrix3d cov = J * cov_delta * J.transpose();
   return cov.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
@@ -610,6 +534,11 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     return false;
   }
 
+  // The unknowns: corrections δ to the start values, scaled so that each
+  // moves the whitened residuals by about one unit (ParameterBlock).
+  const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
+  for (size_t b = 0; b < space.blocks().size(); ++b) space.blocks()[b].StartCorrections(scales[b]);
+
   const bool universal = options.residual == ResidualKind::kUniversal;
   TableManager tables(block, &space, universal);
   if (!tables.Initialise(error)) return false;
@@ -618,12 +547,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   problem_options.evaluation_callback = &tables;
   ceres::Problem problem(problem_options);
   for (ParameterBlock& pb : space.blocks()) {
-    problem.AddParameterBlock(pb.values.data(), static_cast<int>(pb.values.size()));
-  }
-  const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
-  std::vector<const BlockManifold*> manifolds;
-  for (size_t b = 0; b < space.blocks().size(); ++b) {
-    manifolds.push_back(SetManifold(&problem, space.blocks()[b], scales[b]));
+    if (!pb.delta.empty()) problem.AddParameterBlock(pb.delta.data(), static_cast<int>(pb.delta.size()));
   }
 
   std::vector<ResidualLayout> layouts;
@@ -668,7 +592,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       cost = new RigorousChainResidual(chain, &layouts[o.image], o.xp, sqrt_info);
     }
     std::vector<double*> blocks = {block->points[o.point].Xbar.data()};
-    for (int b : space.image_blocks(o.image)) blocks.push_back(space.blocks()[b].values.data());
+    for (int b : space.image_blocks(o.image)) {
+      if (!space.blocks()[b].delta.empty()) blocks.push_back(space.blocks()[b].delta.data());
+    }
     problem.AddResidualBlock(cost, make_loss(), blocks);
     in_problem[o.point] = true;
     num_equations += 2;
@@ -688,10 +614,17 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
                prior.param + "' for a prior";
       return false;
     }
+    const ParameterBlock& pb = space.blocks()[b];
+    if (pb.tangent_index[index] < 0) {
+      *error = "image " + block->images[prior.image].id + ": a prior on '" + prior.param +
+               "', which the adjustment keeps fixed";
+      return false;
+    }
     problem.AddResidualBlock(
-        new ParamPriorResidual(static_cast<int>(space.blocks()[b].values.size()), index,
-                               prior.value, prior.sigma),
-        nullptr, space.blocks()[b].values.data());
+        new ParamPriorResidual(static_cast<int>(pb.delta.size()), pb.tangent_index[index],
+                               (prior.value - pb.reference[index]) / pb.scale[index],
+                               prior.sigma / pb.scale[index]),
+        nullptr, space.blocks()[b].delta.data());
     num_equations += 1;
   }
   for (const AttitudePrior& prior : block->attitude_priors) {
@@ -700,11 +633,19 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       *error = "image " + block->images[prior.image].id + ": no rotation for an attitude prior";
       return false;
     }
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<AttitudePriorFunctor, 4>(
-        new AttitudePriorFunctor{prior.q, prior.sigma, offset});
-    cost->AddParameterBlock(static_cast<int>(space.blocks()[b].values.size()));
+    const ParameterBlock& pb = space.blocks()[b];
+    if (pb.tangent_index[offset] < 0) {
+      *error = "image " + block->images[prior.image].id +
+               ": an attitude prior on a rotation the adjustment keeps fixed";
+      return false;
+    }
+    AttitudePriorFunctor* functor = new AttitudePriorFunctor{prior.q, prior.sigma, offset};
+    functor->tangent = pb.tangent_index[offset];
+    for (int k = 0; k < 4; ++k) functor->reference[k] = pb.reference[offset + k];
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<AttitudePriorFunctor, 4>(functor);
+    cost->AddParameterBlock(static_cast<int>(pb.delta.size()));
     cost->SetNumResiduals(3);
-    problem.AddResidualBlock(cost, nullptr, space.blocks()[b].values.data());
+    problem.AddResidualBlock(cost, nullptr, space.blocks()[b].delta.data());
     num_equations += 3;
   }
 
@@ -739,7 +680,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     for (int i = 0; i < num_points; ++i) {
       if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
     }
-    for (ParameterBlock& pb : space.blocks()) ordering->AddElementToGroup(pb.values.data(), 1);
+    for (ParameterBlock& pb : space.blocks()) {
+      if (!pb.delta.empty()) ordering->AddElementToGroup(pb.delta.data(), 1);
+    }
     solver.linear_solver_ordering = ordering;
   }
   std::string solver_error;
@@ -752,6 +695,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   ceres::Solve(solver, &problem, &result->summary);
   result->seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  space.ApplyCorrections();
   space.CopyToChains(block);
   result->table_builds = tables.builds();
   result->table_refreshes = tables.refreshes();
@@ -887,7 +831,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       if (in_problem[i]) pairs.push_back({block->points[i].Xbar.data(), block->points[i].Xbar.data()});
     }
     for (ParameterBlock& pb : space.blocks()) {
-      if (pb.AnyFree()) pairs.push_back({pb.values.data(), pb.values.data()});
+      if (!pb.delta.empty()) pairs.push_back({pb.delta.data(), pb.delta.data()});
     }
     const double s0 = result->sigma0 > 0.0 ? result->sigma0 : 1.0;
     if (covariance.Compute(pairs, &problem)) {
@@ -902,10 +846,14 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       std::map<const ParameterBlock*, std::vector<double>> block_sigma;
       for (size_t bi = 0; bi < space.blocks().size(); ++bi) {
         ParameterBlock& pb = space.blocks()[bi];
-        if (manifolds[bi] == nullptr) continue;
+        if (pb.delta.empty()) continue;
         const int n = static_cast<int>(pb.values.size());
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(n, n);
-        covariance.GetCovarianceBlock(pb.values.data(), pb.values.data(), C.data());
+        const int m = static_cast<int>(pb.delta.size());
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Cd(m, m);
+        covariance.GetCovarianceBlock(pb.delta.data(), pb.delta.data(), Cd.data());
+        // Of the parameters: P·C_δ·Pᵀ with P = ∂values/∂δ.
+        const Eigen::MatrixXd P = pb.CorrectionJacobian();
+        const Eigen::MatrixXd C = P * Cd * P.transpose();
         std::vector<double> sig(n);
         for (int i = 0; i < n; ++i) {
           sig[i] = pb.free[i] && pb.QuaternionAt(i) < 0 ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
@@ -925,15 +873,13 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
           const Eigen::Matrix3d C_eye = E * C * E.transpose();
           result->image_position_sigma[pb.owner] = s0 * C_eye.diagonal().cwiseMax(0.0).cwiseSqrt();
         }
-        // The rotation: ω φ κ from the quaternion's tangent covariance.
-        for (int o : pb.quaternion_offsets) {
-          const int t = manifolds[bi]->QuaternionTangent(o);
+        // The rotation: ω φ κ from the covariance of its corrections.
+        for (size_t run = 0; run < pb.quaternion_offsets.size(); ++run) {
+          const int o = pb.quaternion_offsets[run];
+          const int t = pb.tangent_index[o];
           if (t < 0) continue;
-          const int m = manifolds[bi]->TangentSize();
-          Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ct(m, m);
-          covariance.GetCovarianceBlockInTangentSpace(pb.values.data(), pb.values.data(), Ct.data());
-          const Eigen::Vector4d q(pb.values[o], pb.values[o + 1], pb.values[o + 2], pb.values[o + 3]);
-          result->image_rotation_sigma[pb.owner] = s0 * RotationSigma(q, Ct.block<3, 3>(t, t));
+          result->image_rotation_sigma[pb.owner] =
+              s0 * RotationSigma(pb, static_cast<int>(run), Cd.block(t, t, 3, 3));
         }
       }
       for (ParamEstimate& e : result->camera_params) {

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -28,6 +31,93 @@ int ParameterBlock::TangentSize() const {
   for (int i = 0; i < static_cast<int>(free.size()); ++i) n += free[i] ? 1 : 0;
   for (int o : quaternion_offsets) n -= free[o] ? 1 : 0;  // the unit norm
   return n;
+}
+
+namespace {
+
+// q = exp(d)·q0 with exp(d) the unit quaternion of rotation vector d.
+template <typename T>
+void CorrectQuaternion(const T* d, const double* q0, T* q) {
+  T e[4];
+  ceres::AngleAxisToQuaternion(d, e);
+  const T r[4] = {T(q0[0]), T(q0[1]), T(q0[2]), T(q0[3])};
+  ceres::QuaternionProduct(e, r, q);
+}
+
+}  // namespace
+
+void ParameterBlock::StartCorrections(const std::vector<double>& scales) {
+  const int n = static_cast<int>(values.size());
+  reference = values;
+  scale.assign(n, 1.0);
+  for (int i = 0; i < n && i < static_cast<int>(scales.size()); ++i) scale[i] = scales[i];
+  tangent_index.assign(n, -1);
+  int t = 0;
+  for (int i = 0; i < n; ++i) {
+    const int run = QuaternionAt(i);
+    if (run >= 0) {
+      const int o = quaternion_offsets[run];
+      if (free[o]) {
+        if (i == o) {
+          tangent_index[i] = t;
+          t += 3;
+        } else {
+          tangent_index[i] = tangent_index[o];
+        }
+      }
+      continue;
+    }
+    if (free[i]) tangent_index[i] = t++;
+  }
+  delta.assign(t, 0.0);
+  quaternion_jacobian.assign(quaternion_offsets.size(), Eigen::Matrix<double, 4, 3>::Zero());
+  ApplyCorrections();
+}
+
+Eigen::Vector4d ParameterBlock::QuaternionAtCorrection(int run, const double* d) const {
+  Eigen::Vector4d q;
+  CorrectQuaternion(d, &reference[quaternion_offsets[run]], q.data());
+  return q;
+}
+
+void ParameterBlock::ApplyCorrections() {
+  if (reference.size() != values.size()) return;  // corrections not started
+  const int n = static_cast<int>(values.size());
+  for (int i = 0; i < n; ++i) {
+    if (QuaternionAt(i) >= 0) continue;
+    values[i] = tangent_index[i] >= 0 ? reference[i] + scale[i] * delta[tangent_index[i]]
+                                      : reference[i];
+  }
+  for (size_t r = 0; r < quaternion_offsets.size(); ++r) {
+    const int o = quaternion_offsets[r];
+    if (tangent_index[o] < 0) {
+      for (int k = 0; k < 4; ++k) values[o + k] = reference[o + k];
+      continue;
+    }
+    using J = ceres::Jet<double, 3>;
+    J d[3], q[4];
+    for (int k = 0; k < 3; ++k) d[k] = J(delta[tangent_index[o] + k], k);
+    CorrectQuaternion(d, &reference[o], q);
+    for (int k = 0; k < 4; ++k) {
+      values[o + k] = q[k].a;
+      for (int c = 0; c < 3; ++c) quaternion_jacobian[r](k, c) = q[k].v[c];
+    }
+  }
+}
+
+Eigen::MatrixXd ParameterBlock::CorrectionJacobian() const {
+  const int n = static_cast<int>(values.size());
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, static_cast<int>(delta.size()));
+  for (int i = 0; i < n; ++i) {
+    if (tangent_index[i] < 0 || QuaternionAt(i) >= 0) continue;
+    P(i, tangent_index[i]) = scale[i];
+  }
+  for (size_t r = 0; r < quaternion_offsets.size(); ++r) {
+    const int o = quaternion_offsets[r];
+    if (tangent_index[o] < 0) continue;
+    P.block<4, 3>(o, tangent_index[o]) = quaternion_jacobian[r];
+  }
+  return P;
 }
 
 namespace {
@@ -215,6 +305,10 @@ bool ParameterSpace::FindFParam(const Block& block, int image, const std::string
   *block_id = columns_[image].block[chain.F_offset() + p];
   *index = columns_[image].index[chain.F_offset() + p];
   return true;
+}
+
+void ParameterSpace::ApplyCorrections() {
+  for (ParameterBlock& b : blocks_) b.ApplyCorrections();
 }
 
 std::vector<bool> ParameterSpace::CopyToChains(Block* block) const {

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "adjust/block.h"
 
 namespace uniat::adjust {
@@ -47,6 +49,26 @@ struct ParameterBlock {
   int TangentSize() const;
   // Index of the quaternion run containing parameter i, or -1.
   int QuaternionAt(int i) const;
+
+  // The solver's unknowns are corrections δ to the start values (the
+  // classical adjustment of corrections to approximations): free scalars
+  // p_i = p0_i + s_i·δ_k, free quaternions q = exp(δ_k..k+2)·q0 (a rotation
+  // vector about the object axes, singular only at |δ| = π, far beyond any
+  // correction), fixed entries p_i = p0_i. δ is a plain Euclidean Ceres
+  // block of TangentSize(), so Ceres applies no manifold per residual.
+  std::vector<double> reference;  // p0, the values when corrections start
+  std::vector<double> delta;      // δ (Ceres' memory)
+  std::vector<double> scale;      // s per entry
+  std::vector<int> tangent_index;  // per entry: its δ index (a quaternion run: the run's first), or -1
+  std::vector<Eigen::Matrix<double, 4, 3>> quaternion_jacobian;  // per run: ∂q/∂δ at the current δ
+  // reference = values, δ = 0, with scales s (1 where absent).
+  void StartCorrections(const std::vector<double>& scales);
+  // values (and the quaternion Jacobians) from reference and δ.
+  void ApplyCorrections();
+  // ∂values/∂δ (entries × TangentSize()) at the current δ.
+  Eigen::MatrixXd CorrectionJacobian() const;
+  // The quaternion of run r at corrections `d` (4 values at the run's δ).
+  Eigen::Vector4d QuaternionAtCorrection(int run, const double* d) const;
 };
 
 struct ColumnMap {
@@ -71,6 +93,8 @@ class ParameterSpace {
   bool FindFParam(const Block& block, int image, const std::string& name, int* block_id,
                   int* index) const;
 
+  // ApplyCorrections on every block that started them.
+  void ApplyCorrections();
   // Writes block values into the chain stage parameters of every image whose
   // values changed (and refreshes them); returns which images changed.
   std::vector<bool> CopyToChains(Block* block) const;

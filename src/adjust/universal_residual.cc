@@ -45,9 +45,20 @@ void WriteStageJacobians(const ResidualLayout& layout, const Eigen::Matrix2d& S,
   for (const ResidualLayout::Entry& e : layout.entries) {
     double* out = jacobians[e.block + 1];
     if (out == nullptr) continue;
-    const double j0 = J_p(0, e.column), j1 = J_p(1, e.column);
+    const double j0 = e.factor * J_p(0, e.column), j1 = e.factor * J_p(1, e.column);
     out[e.index] += s00 * j0 + s01 * j1;
     out[layout.block_sizes[e.block] + e.index] += s10 * j0 + s11 * j1;
+  }
+  for (const ResidualLayout::QuaternionEntry& e : layout.quaternion_entries) {
+    double* out = jacobians[e.block + 1];
+    if (out == nullptr) continue;
+    // (2×4 columns of J_p) · (4×3 ∂q/∂δ)
+    const Eigen::Matrix<double, 2, 3> Jq = J_p.middleCols<4>(e.column) * (*e.jacobian);
+    const int size = layout.block_sizes[e.block];
+    for (int c = 0; c < 3; ++c) {
+      out[e.index + c] += s00 * Jq(0, c) + s01 * Jq(1, c);
+      out[size + e.index + c] += s10 * Jq(0, c) + s11 * Jq(1, c);
+    }
   }
 }
 
@@ -79,9 +90,10 @@ std::vector<double*> ChainParameterBlocks(models::ImageChain* chain) {
 
 void ResidualLayout::Finalise() {
   entries.clear();
+  quaternion_entries.clear();
   for (size_t c = 0; c < column_block.size(); ++c) {
     if (column_block[c] >= 0) {
-      entries.push_back({static_cast<int>(c), column_block[c], column_index[c]});
+      entries.push_back({static_cast<int>(c), column_block[c], column_index[c], 1.0});
     }
   }
 }

@@ -39,12 +39,21 @@ struct ResidualLayout {
   std::vector<int> block_sizes;   // the blocks after X̄
   std::vector<int> column_block;  // per chain column: position in block_sizes, or -1
   std::vector<int> column_index;  // per chain column: index within that block
-  // The mapped columns only, as (column, block, index): what the residual loops over.
+  // The mapped columns only: what the residual loops over. A scalar entry
+  // adds factor·(column) to (block, index); a quaternion entry adds the four
+  // columns from `column` on, times the 4×3 ∂q/∂δ, to (block, index..index+2)
+  // (the solver's corrections, ParameterBlock::ApplyCorrections).
   struct Entry {
     int column, block, index;
+    double factor = 1.0;
+  };
+  struct QuaternionEntry {
+    int column, block, index;
+    const Eigen::Matrix<double, 4, 3>* jacobian;
   };
   std::vector<Entry> entries;
-  // Fills `entries` from column_block / column_index.
+  std::vector<QuaternionEntry> quaternion_entries;
+  // Fills `entries` (factor 1) from column_block / column_index.
   void Finalise();
   // One block per chain stage that has parameters (ChainParameterBlocks).
   static ResidualLayout Stages(const models::ImageChain& chain);
