@@ -1,9 +1,10 @@
 // The block adjustment: one Ceres problem with the universal residual for
 // every image (../shared/DESIGN.md "In the solver").
 //
-// Unknowns: the parameter blocks of ParameterSpace (exterior orientation per
-// image with the rotation on ceres::QuaternionManifold, interior orientation
-// and distortion per camera, object-system parameters) and the object points.
+// Unknowns: corrections δ to the parameter blocks of ParameterSpace
+// (exterior orientation per image, its quaternion corrected by a rotation
+// vector; interior orientation and distortion per camera; object-system
+// parameters), scaled to unit effect on the residuals, and the object points.
 // Observations: image coordinates (σ per coordinate), control-point
 // coordinates (σ per axis), priors on taking-model parameters (GNSS
 // projection centres) and on rotations (attitude).

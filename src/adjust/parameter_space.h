@@ -7,9 +7,8 @@
 // ONE Ceres parameter block (an image's exterior orientation, a camera's
 // calibration; a camera with one image joins that image's block, as a BAL
 // camera is one block): few, larger blocks keep Ceres' Schur elimination
-// cheap. A
-// unit-quaternion run (qw qx qy qz) inside a block moves on the quaternion
-// manifold. A correction parameter named like a taking parameter of the same
+// cheap. A unit-quaternion run (qw qx qy qz) inside a block is corrected by a
+// rotation vector (ParameterBlock::ApplyCorrections). A correction parameter named like a taking parameter of the same
 // camera (Brown's xp_H, yp_H) is the same parameter.
 //
 // ColumnMap: for each column of an image's chain parameter Jacobian
