@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "adjust/simulate.h"
@@ -474,6 +475,87 @@ TEST(ParameterSpace, ImagesThatDisagreeOnTheObjectSystemFail) {
   EXPECT_NE(error.find("image " + sim.block.images[2].id), std::string::npos) << error;
   EXPECT_NE(error.find("parameter m "), std::string::npos) << error;
   EXPECT_NE(error.find("'object system'"), std::string::npos) << error;
+}
+
+
+// --- corrections: the solver's unknowns (ParameterBlock::StartCorrections)
+
+// An image block with Z0 fixed: δ holds X0 Y0 (scaled) and three rotation
+// corrections; the fixed entry stays at its start value.
+ParameterBlock CorrectedImageBlock() {
+  SimulatedBlock sim = SmallSim();
+  sim.block.images[0].freedom.fixed = {"Z0"};
+  ParameterSpace space = BuildOrDie(sim.block);
+  ParameterBlock pb = space.blocks()[space.image_blocks(0)[0]];
+  pb.StartCorrections({2.0, 0.5, 7.0, 1.0, 1.0, 1.0, 1.0});
+  return pb;
+}
+
+TEST(ParameterBlockCorrections, StartAtZeroAndReproduceTheStartValues) {
+  ParameterBlock pb = CorrectedImageBlock();
+  const std::vector<double> start = pb.values;
+  ASSERT_EQ(pb.delta.size(), 5u);  // X0 Y0 and the rotation vector
+  EXPECT_EQ(pb.tangent_index, (std::vector<int>{0, 1, -1, 2, 2, 2, 2}));
+  for (double d : pb.delta) EXPECT_EQ(d, 0.0);
+  pb.ApplyCorrections();
+  for (size_t i = 0; i < start.size(); ++i) EXPECT_NEAR(pb.values[i], start[i], 1e-15) << i;
+}
+
+TEST(ParameterBlockCorrections, ScalarsMoveScaledFixedEntriesStayQuaternionsStayUnit) {
+  ParameterBlock pb = CorrectedImageBlock();
+  const std::vector<double> start = pb.values;
+  pb.delta = {1.5, -2.0, 0.01, -0.02, 0.3};
+  pb.ApplyCorrections();
+  EXPECT_DOUBLE_EQ(pb.values[0], start[0] + 2.0 * 1.5);  // p = p0 + s·δ
+  EXPECT_DOUBLE_EQ(pb.values[1], start[1] + 0.5 * -2.0);
+  EXPECT_EQ(pb.values[2], start[2]);  // Z0 fixed
+  const Eigen::Vector4d q(pb.values[3], pb.values[4], pb.values[5], pb.values[6]);
+  EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+  // q = exp(δ)·q0: the relative rotation q·q0⁻¹ has angle |δ|.
+  const Eigen::Quaterniond qq(q[0], q[1], q[2], q[3]), q0(start[3], start[4], start[5], start[6]);
+  EXPECT_NEAR(Eigen::AngleAxisd(qq * q0.conjugate()).angle(), Eigen::Vector3d(0.01, -0.02, 0.3).norm(),
+              1e-14);
+}
+
+TEST(ParameterBlockCorrections, CorrectionJacobianMatchesCentralDifferences) {
+  ParameterBlock pb = CorrectedImageBlock();
+  pb.delta = {0.2, -0.1, 0.05, 0.4, -0.2};
+  pb.ApplyCorrections();
+  const Eigen::MatrixXd P = pb.CorrectionJacobian();
+  ASSERT_EQ(P.rows(), 7);
+  ASSERT_EQ(P.cols(), 5);
+  const double h = 1e-6;
+  for (int k = 0; k < 5; ++k) {
+    ParameterBlock plus = pb, minus = pb;
+    plus.delta[k] += h;
+    minus.delta[k] -= h;
+    plus.ApplyCorrections();
+    minus.ApplyCorrections();
+    for (int i = 0; i < 7; ++i) {
+      // Central differences: truncation ~h² (1e-12), rounding of the values
+      // themselves (UTM-sized X0: ~4 ulp·|value|/h ≈ 1e-4).
+      const double rounding = 4e-16 * std::abs(pb.values[i]) / h;
+      EXPECT_NEAR(P(i, k), (plus.values[i] - minus.values[i]) / (2 * h),
+                  1e-8 * (1.0 + std::abs(P(i, k))) + rounding)
+          << "entry " << i << ", correction " << k;
+    }
+  }
+  EXPECT_EQ(P.row(2).norm(), 0.0);  // the fixed Z0
+}
+
+TEST(ParameterBlockCorrections, AFixedRotationHasNoCorrections) {
+  SimulatedBlock sim = SmallSim();
+  sim.block.images[0].freedom.fixed = {"rotation"};
+  ParameterSpace space = BuildOrDie(sim.block);
+  ParameterBlock pb = space.blocks()[space.image_blocks(0)[0]];
+  pb.StartCorrections({});
+  EXPECT_EQ(pb.delta.size(), 3u);
+  EXPECT_EQ(pb.tangent_index, (std::vector<int>{0, 1, 2, -1, -1, -1, -1}));
+  const std::vector<double> start = pb.values;
+  pb.delta = {1, 2, 3};
+  pb.ApplyCorrections();
+  for (int i = 3; i < 7; ++i) EXPECT_EQ(pb.values[i], start[i]);
+  EXPECT_EQ(pb.values[0], start[0] + 1.0);  // scale 1 where none is given
 }
 
 }  // namespace
