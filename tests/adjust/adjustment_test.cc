@@ -72,6 +72,11 @@ TEST(Adjustment, SimulatedFrameBlockRecoversTruthWithinItsSigma) {
   ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
   ASSERT_TRUE(r.IsSolutionUsable());
   ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  // Gauss-Newton-like convergence from 3 m / 0.3° start errors takes a few
+  // iterations with exact Jacobians (of the corrections, through the scales
+  // and the quaternion's ∂q/∂δ); a wrong Jacobian needs many more or stalls.
+  EXPECT_LE(r.summary.iterations.size(), 10u);
+  EXPECT_EQ(r.summary.termination_type, ceres::CONVERGENCE);
   // σ0 of a correctly weighted adjustment: 1 within its sampling error
   // (redundancy ~1000: ±0.05 at 2σ); the band is 0.9–1.1.
   EXPECT_GT(r.sigma0, 0.9);
