@@ -77,6 +77,7 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"residual", adjust::ToString(r.residual)},
       {"robustify", adjust::ToString(r.loss)},
       {"datum", r.datum},
+      {"warnings", project.warnings},
       {"sigma0", r.sigma0},
       {"redundancy", r.redundancy},
       {"observations", r.num_observations},
@@ -136,6 +137,11 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
      << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
   md << "| time | " << r.seconds << " s |\n";
   md << "| precision | " << r.covariance_message << " |\n\n";
+  if (!project.warnings.empty()) {
+    md << "## Warnings from reading the input\n\n";
+    for (const std::string& w : project.warnings) md << "- " << w << "\n";
+    md << "\n";
+  }
 
   md << "## Check points\n\n";
   if (r.check_points.count == 0) {

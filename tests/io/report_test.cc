@@ -258,3 +258,22 @@ TEST_F(Adjusted, InputsOfTheSameNameElsewhereAreNoConflict) {
 
 }  // namespace
 }  // namespace uniat::io
+
+namespace uniat::io {
+namespace {
+
+// What the reader dropped or doubts (e.g. BAL points behind the camera)
+// reaches both reports.
+TEST_F(Adjusted, ReadWarningsAppearInBothReports) {
+  Project with_warnings = *project_;
+  with_warnings.warnings = {"p.txt: 3 observation(s) have their point behind the camera"};
+  const nlohmann::json j = ReportJson(with_warnings, options_, *result_);
+  ASSERT_TRUE(j.contains("warnings"));
+  EXPECT_EQ(j["warnings"], nlohmann::json(with_warnings.warnings));
+  const std::string md = ReportMarkdown(with_warnings, options_, *result_);
+  EXPECT_NE(md.find("- p.txt: 3 observation(s) have their point behind the camera"), std::string::npos);
+  EXPECT_EQ(ReportMarkdown(*project_, options_, *result_).find("## Warnings"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace uniat::io
