@@ -273,13 +273,11 @@ class TableManager final : public ceres::EvaluationCallback {
     ++builds_;
     const bool exact = table.num_segments() == 1 && !table.segment(0).has_R &&
                        !table.segment(0).has_xi_quad && image.chain.IsAffineU();
-    const bool same_layout = table.num_segments() == tables_[j].num_segments();
     tables_[j] = std::move(table);
     boxes_[j] = box;
     exact_[j] = exact;
-    if (!same_layout) {
-      for (const auto& entry : residuals_[j]) entry.second->set_segment(-1);
-    }
+    // A rebuilt table has new segments: sticky indices would point anywhere.
+    for (const auto& entry : residuals_[j]) entry.second->set_segment(-1);
     return true;
   }
 
