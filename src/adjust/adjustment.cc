@@ -134,8 +134,8 @@ class ParamPriorResidual final : public ceres::CostFunction {
   double value_, inv_sigma_;
 };
 
-// r = angle-axis(R_prior⁻¹ R(q)) / σ, the rotation error about the axes of
-// the prior (small for a meaningful prior).
+// r = angle-axis(R(q)·R_prior⁻¹) / σ, the rotation error about the object
+// axes (small for a meaningful prior).
 struct AttitudePriorFunctor {
   // r from the quaternion at q (4 values).
   template <typename T>
@@ -143,8 +143,10 @@ struct AttitudePriorFunctor {
     const T n = ceres::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     const T qn[4] = {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
     const T prior_inv[4] = {T(prior[0]), T(-prior[1]), T(-prior[2]), T(-prior[3])};
+    // R(q)·R_prior⁻¹: the rotation error about the object axes, the axes of
+    // ω, φ (and, for a near-nadir image, κ) whose σ's the prior gives.
     T d[4];
-    ceres::QuaternionProduct(prior_inv, qn, d);
+    ceres::QuaternionProduct(qn, prior_inv, d);
     T aa[3];
     ceres::QuaternionToAngleAxis(d, aa);
     for (int i = 0; i < 3; ++i) r[i] = aa[i] / T(sigma[i]);
@@ -206,11 +208,22 @@ class TableManager final : public ceres::EvaluationCallback {
           continue;
         }
       }
-      if (changed[j] || (!exact_[j] && PointsLeftBox(j))) {
+      const bool left = !exact_[j] && PointsLeftBox(j);
+      if (changed[j] && !left && tables_[j].num_segments() > 1) {
+        // Same split structure, re-formed and re-verified: the observations
+        // keep their sticky segments (DESIGN.md "Segment faces").
+        models::SegmentTableOptions options = block_->table_options;
+        options.tolerance = block_->ToleranceFor(block_->images[j]);
+        if (tables_[j].Refresh(block_->images[j].chain, options)) {
+          ++refreshes_;
+          continue;
+        }
+      }
+      if (changed[j] || left) {
         std::string error;
-        // A table that cannot be rebuilt keeps the last one: its residuals
-        // then fail where the form refuses and Ceres rejects the step.
-        Rebuild(j, &error);
+        // A table that cannot be built for these parameters must not answer
+        // with the old ones: its residuals fail and Ceres rejects the step.
+        if (!Rebuild(j, &error)) tables_[j].Invalidate();
       }
     }
   }
@@ -363,7 +376,9 @@ std::vector<std::pair<int, Eigen::Vector3d>> PositionParams(const models::ImageC
   return out;
 }
 
-std::string ChooseDatum(const Block& block, ParameterSpace* space) {
+// `rotation_from_priors`: attitude priors fix the rotation datum, so only
+// the first image's position is fixed.
+std::string ChooseDatum(const Block& block, ParameterSpace* space, bool rotation_from_priors) {
   if (block.images.size() < 2) return "";
   // Both images of the datum must observe points, or they fix nothing.
   std::vector<int> observations(block.images.size(), 0);
@@ -379,11 +394,20 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
       far = j;
     }
   }
-  // First image: every image-scope block fixed.
-  for (int b : space->image_blocks(0)) {
-    ParameterBlock& pb = space->blocks()[b];
-    for (size_t i = 0; i < pb.free.size(); ++i) {
-      if (pb.param_scopes[i] == models::ParamScope::kImage) pb.free[i] = false;
+  // First image: its exterior orientation fixed (only its position when
+  // attitude priors give the rotation).
+  if (rotation_from_priors) {
+    const models::ImageChain& chain0 = block.images[0].chain;
+    const ColumnMap& map0 = space->columns(0);
+    for (const auto& [p, d_eye] : PositionParams(chain0)) {
+      space->blocks()[map0.block[chain0.F_offset() + p]].free[map0.index[chain0.F_offset() + p]] = false;
+    }
+  } else {
+    for (int b : space->image_blocks(0)) {
+      ParameterBlock& pb = space->blocks()[b];
+      for (size_t i = 0; i < pb.free.size(); ++i) {
+        if (pb.param_scopes[i] == models::ParamScope::kImage) pb.free[i] = false;
+      }
     }
   }
   if (far < 0) return "free network: no second image with observations to fix the scale";
@@ -401,7 +425,8 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space) {
     }
   }
   std::string datum = "free network, minimal constraints: image " + block.images[0].id +
-                      " exterior orientation fixed";
+                      (rotation_from_priors ? " position fixed, rotation from the attitude priors"
+                                            : " exterior orientation fixed");
   if (best_param >= 0) {
     const ColumnMap& map = space->columns(far);
     const int b = map.block[chain.F_offset() + best_param];
@@ -510,7 +535,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   } else if (user_fixed) {
     result->datum = "the parameters the project fixes";
   } else if (options.automatic_datum) {
-    result->datum = ChooseDatum(*block, &space);
+    result->datum = ChooseDatum(*block, &space, !block->attitude_priors.empty());
   } else {
     result->datum = "none: the gauge freedom is left to the solver (as BAL's bundle_adjuster does)";
   }
@@ -544,9 +569,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   ceres::Problem::Options problem_options;
   problem_options.evaluation_callback = &tables;
   ceres::Problem problem(problem_options);
-  for (ParameterBlock& pb : space.blocks()) {
-    if (!pb.delta.empty()) problem.AddParameterBlock(pb.delta.data(), static_cast<int>(pb.delta.size()));
-  }
+  // Blocks enter the problem with the residuals that use them: a block no
+  // observation or prior reaches is not an unknown.
+  std::vector<bool> used_block(space.blocks().size(), false);
 
   std::vector<ResidualLayout> layouts;
   for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
@@ -591,7 +616,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     }
     std::vector<double*> blocks = {block->points[o.point].Xbar.data()};
     for (int b : space.image_blocks(o.image)) {
-      if (!space.blocks()[b].delta.empty()) blocks.push_back(space.blocks()[b].delta.data());
+      if (space.blocks()[b].delta.empty()) continue;
+      blocks.push_back(space.blocks()[b].delta.data());
+      used_block[b] = true;
     }
     problem.AddResidualBlock(cost, make_loss(), blocks);
     in_problem[o.point] = true;
@@ -623,6 +650,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
                                (prior.value - pb.reference[index]) / pb.scale[index],
                                prior.sigma / pb.scale[index]),
         nullptr, space.blocks()[b].delta.data());
+    used_block[b] = true;
     num_equations += 1;
   }
   for (const AttitudePrior& prior : block->attitude_priors) {
@@ -644,12 +672,15 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     cost->AddParameterBlock(static_cast<int>(pb.delta.size()));
     cost->SetNumResiduals(3);
     problem.AddResidualBlock(cost, nullptr, space.blocks()[b].delta.data());
+    used_block[b] = true;
     num_equations += 3;
   }
 
   // Unknowns: free parameters of the blocks in the problem, and points.
   int num_unknowns = 0;
-  for (const ParameterBlock& pb : space.blocks()) num_unknowns += pb.TangentSize();
+  for (size_t b = 0; b < space.blocks().size(); ++b) {
+    if (used_block[b]) num_unknowns += space.blocks()[b].TangentSize();
+  }
   for (int i = 0; i < num_points; ++i) num_unknowns += in_problem[i] ? 3 : 0;
   result->num_observations = num_equations;
   result->num_unknowns = num_unknowns;
@@ -678,8 +709,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     for (int i = 0; i < num_points; ++i) {
       if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
     }
-    for (ParameterBlock& pb : space.blocks()) {
-      if (!pb.delta.empty()) ordering->AddElementToGroup(pb.delta.data(), 1);
+    for (size_t b = 0; b < space.blocks().size(); ++b) {
+      if (used_block[b]) ordering->AddElementToGroup(space.blocks()[b].delta.data(), 1);
     }
     solver.linear_solver_ordering = ordering;
   }
@@ -693,8 +724,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   ceres::Solve(solver, &problem, &result->summary);
   result->seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  space.ApplyCorrections();
-  space.CopyToChains(block);
+  // The state at the solution (Ceres' last evaluation may have been a
+  // rejected trial point): parameters, chains and tables.
+  tables.PrepareForEvaluation(/*evaluate_jacobians=*/false, /*new_evaluation_point=*/true);
   result->table_builds = tables.builds();
   result->table_refreshes = tables.refreshes();
 
@@ -828,8 +860,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     for (int i = 0; i < num_points; ++i) {
       if (in_problem[i]) pairs.push_back({block->points[i].Xbar.data(), block->points[i].Xbar.data()});
     }
-    for (ParameterBlock& pb : space.blocks()) {
-      if (!pb.delta.empty()) pairs.push_back({pb.delta.data(), pb.delta.data()});
+    for (size_t b = 0; b < space.blocks().size(); ++b) {
+      if (used_block[b]) pairs.push_back({space.blocks()[b].delta.data(), space.blocks()[b].delta.data()});
     }
     const double s0 = result->sigma0 > 0.0 ? result->sigma0 : 1.0;
     if (covariance.Compute(pairs, &problem)) {
@@ -844,7 +876,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       std::map<const ParameterBlock*, std::vector<double>> block_sigma;
       for (size_t bi = 0; bi < space.blocks().size(); ++bi) {
         ParameterBlock& pb = space.blocks()[bi];
-        if (pb.delta.empty()) continue;
+        if (!used_block[bi]) continue;
         const int n = static_cast<int>(pb.values.size());
         const int m = static_cast<int>(pb.delta.size());
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Cd(m, m);
@@ -894,6 +926,13 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     }
   } else if (!options.compute_covariance) {
     result->covariance_message = "not computed (--covariance=false)";
+  }
+  // An image no determined observation reaches is not adjusted: no σ.
+  for (int j = 0; j < num_images; ++j) {
+    if (result->images[j].observations == 0) {
+      result->image_position_sigma[j].setConstant(std::numeric_limits<double>::quiet_NaN());
+      result->image_rotation_sigma[j].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
   }
   return true;
 }

@@ -200,6 +200,35 @@ bool SegmentTable::ReplaceSegment(int i, const TaylorSegment& segment) {
   return true;
 }
 
+bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& options) {
+  std::vector<TaylorSegment> fresh(segments_.size());
+  std::mt19937 rng(options.seed);
+  double max_error = 0.0;
+  int evaluations = 0;
+  for (size_t i = 0; i < segments_.size(); ++i) {
+    if (!segments_[i].valid) {
+      fresh[i] = segments_[i];  // a hole stays a hole
+      continue;
+    }
+    if (!TaylorSegment::Build(chain, segments_[i].Xbar0, &fresh[i])) return false;
+    const SampleResult sample = SampleError(fresh[i], chain, segment_boxes_[i], options, &rng);
+    evaluations += sample.evaluations;
+    const double e = sample.skipped == sample.evaluations ? 0.0 : sample.max_error;
+    if (!(e <= tolerance_)) return false;
+    max_error = std::max(max_error, e);
+  }
+  segments_ = std::move(fresh);
+  stats_.max_error = max_error;
+  stats_.met_tolerance = true;
+  stats_.rigorous_evaluations += evaluations;
+  return true;
+}
+
+void SegmentTable::Invalidate() {
+  for (TaylorSegment& s : segments_) s.valid = false;
+  stats_.met_tolerance = false;
+}
+
 size_t SegmentTable::memory_bytes() const {
   return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node);
 }

@@ -103,6 +103,16 @@ class SegmentTable {
   // of range or the segment's centre moved.
   bool ReplaceSegment(int i, const TaylorSegment& segment);
 
+  // Re-forms every segment at its centre for the chain's current parameters
+  // and re-samples its error, keeping the split structure (so observations'
+  // segment indices stay valid). False — the table unchanged — if a segment
+  // can no longer be formed or now exceeds the tolerance: build anew then.
+  bool Refresh(const ImageChain& chain, const SegmentTableOptions& options);
+
+  // Makes every segment refuse every point (a table that could not be
+  // rebuilt for the current parameters must not answer for them).
+  void Invalidate();
+
   int num_segments() const { return static_cast<int>(segments_.size()); }
   const TaylorSegment& segment(int i) const { return segments_[i]; }
   const Box& segment_box(int i) const { return segment_boxes_[i]; }

@@ -320,3 +320,40 @@ TEST(Adjustment, UniversalAndRigorousAgreeThroughANonLinearObjectSystem) {
 
 }  // namespace
 }  // namespace uniat::adjust
+
+namespace uniat::adjust {
+namespace {
+
+// Attitude priors give the rotation datum of a free network: the first
+// image's position (and one coordinate for the scale) is all that is fixed,
+// and its own attitude prior stays an observation.
+TEST(Adjustment, FreeNetworkTakesItsRotationFromAttitudePriors) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(14));
+  sim.block.param_priors.clear();
+  for (ObjectPoint& p : sim.block.points) {
+    if (p.kind == PointKind::kControl) p.kind = PointKind::kTie;
+  }
+  for (size_t j = 0; j < sim.block.images.size(); ++j) {
+    AttitudePrior prior;
+    prior.image = static_cast<int>(j);
+    const auto& t = sim.truth.images[j].chain.F().params;
+    prior.q = Eigen::Vector4d(t[3], t[4], t[5], t[6]);
+    prior.sigma = Eigen::Vector3d::Constant(1e-3);  // rad
+    sim.block.attitude_priors.push_back(prior);
+  }
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  EXPECT_TRUE(r.IsSolutionUsable());
+  EXPECT_NE(r.datum.find("rotation from the attitude priors"), std::string::npos) << r.datum;
+  EXPECT_GT(r.sigma0, 0.8);
+  EXPECT_LT(r.sigma0, 1.2);
+  // The first image's rotation was adjusted (its prior is an observation).
+  const std::vector<double> start = SimulateFrameBlock(SmallBlock(14)).block.images[0].chain.F().params;
+  double moved = 0.0;
+  for (int k = 3; k < 7; ++k) moved += std::abs(sim.block.images[0].chain.F().params[k] - start[k]);
+  EXPECT_GT(moved, 0.0);
+}
+
+}  // namespace
+}  // namespace uniat::adjust
