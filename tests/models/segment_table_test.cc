@@ -423,3 +423,57 @@ TEST(SegmentTable, BuildRejectsBadInput) {
 
 }  // namespace
 }  // namespace uniat::models
+
+namespace uniat::models {
+namespace {
+
+// Refresh: the same split structure re-formed for moved parameters (what the
+// solver does between iterations, so that observations keep their segments).
+TEST(SegmentTable, RefreshKeepsTheStructureForASmallMove) {
+  ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;  // px
+  SegmentTable table = BuildTable(chain, box, options);
+  const int n = table.num_segments();
+  ASSERT_GT(n, 1);
+  const Eigen::Vector2d xp0_before = table.segment(n / 2).xp0;
+  chain.mutable_F_params()[0] += 0.05;  // 5 cm: an adjustment's step
+  chain.Refresh();
+  ASSERT_TRUE(table.Refresh(chain, options));
+  EXPECT_EQ(table.num_segments(), n);
+  EXPECT_NE(table.segment(n / 2).xp0, xp0_before) << "the coefficients follow the parameters";
+  EXPECT_TRUE(table.stats().met_tolerance);
+  // Against the moved chain at points the refresh never sampled.
+  const TableErrorSample e = MeasureTableError(table, chain, box, 2000, 77);
+  EXPECT_LT(e.max_error, options.tolerance);
+}
+
+TEST(SegmentTable, RefreshRefusesWhenTheStructureNoLongerHolds) {
+  ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  SegmentTable table = BuildTable(chain, box, options);
+  const Eigen::Vector2d xp0_before = table.segment(0).xp0;
+  // Ten times the refraction: the old splits are far too coarse.
+  chain.mutable_U_params(0)[3] *= 10.0;
+  chain.Refresh();
+  EXPECT_FALSE(table.Refresh(chain, options));
+  EXPECT_EQ(table.segment(0).xp0, xp0_before) << "a refused refresh leaves the table as it was";
+}
+
+TEST(SegmentTable, InvalidatedTableRefusesEveryPoint) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  SegmentTable table = BuildTable(chain, box, options);
+  Eigen::Vector2d xp;
+  ASSERT_TRUE(table.ProjectIdeal(box.centre(), &xp));
+  table.Invalidate();
+  EXPECT_FALSE(table.stats().met_tolerance);
+  for (const Eigen::Vector3d& X : RandomPoints(box, 50, 3)) EXPECT_FALSE(table.ProjectIdeal(X, &xp));
+}
+
+}  // namespace
+}  // namespace uniat::models
