@@ -15,7 +15,8 @@ add_library(uniat_models
   models/segment_table.cc
 )
 target_include_directories(uniat_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uniat_models PUBLIC Ceres::ceres)
+target_link_libraries(uniat_models PUBLIC Ceres::ceres ${GeographicLib_LIBRARIES})
+target_include_directories(uniat_models SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
 
 add_library(uniat_adjust
   adjust/block.cc
@@ -40,6 +41,4 @@ add_library(uniat_io
   io/colmap.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json
-                      ${GeographicLib_LIBRARIES})
-target_include_directories(uniat_io SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json)

@@ -38,6 +38,11 @@ bool FrameModel::ProjectionCentre(const double* params, Eigen::Vector3d* eye,
   return true;
 }
 
+bool FrameModel::SetProjectionCentre(double* params, const Eigen::Vector3d& eye) const {
+  for (int i = 0; i < 3; ++i) params[i] = eye[i];
+  return true;
+}
+
 bool FrameModel::EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
                                   TakingDerivatives* d) const {
   return GeneratedTakingModel<FrameKernel>::EvaluateGenerated(params, x, order, d);

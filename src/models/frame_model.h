@@ -94,6 +94,8 @@ class FrameModel final : public TakingModel {
                         TakingDerivatives* d) const override;
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;
+  // X0 Y0 Z0 = eye.
+  bool SetProjectionCentre(double* params, const Eigen::Vector3d& eye) const override;
   // ξ < 0: the camera looks along −z'.
   bool InFront(const double* params, const Eigen::Vector3d& x) const override;
   // c > 0 and a non-zero quaternion.

@@ -193,6 +193,26 @@ class GeneratedTakingModel : public TakingModel {
     return true;
   }
 
+  // For a kernel whose centre has three parameters of its own (∂eye/∂p an
+  // identity column each, as X0 Y0 Z0 of a frame camera): moves them by
+  // eye − ProjectionCentre and checks the result.
+  bool SetProjectionCentre(double* params, const Eigen::Vector3d& eye) const override {
+    Eigen::Vector3d now;
+    ParamJacobian<3> eye_p;
+    if (!ProjectionCentre(params, &now, &eye_p)) return false;
+    int column[3] = {-1, -1, -1};
+    for (int q = 0; q < kNumParams; ++q) {
+      for (int m = 0; m < 3; ++m) {
+        const Eigen::Vector3d unit = Eigen::Vector3d::Unit(m);
+        if (column[m] < 0 && (eye_p.col(q) - unit).cwiseAbs().maxCoeff() == 0.0) column[m] = q;
+      }
+    }
+    if (column[0] < 0 || column[1] < 0 || column[2] < 0) return false;
+    for (int m = 0; m < 3; ++m) params[column[m]] += eye[m] - now[m];
+    if (!ProjectionCentre(params, &now, nullptr)) return false;
+    return (now - eye).norm() <= 1e-9 * std::max(1.0, eye.norm());
+  }
+
   static bool EvaluateGenerated(const double* params, const Eigen::Vector3d& x, Order order,
                                 TakingDerivatives* d) {
     if (order == Order::kValue) {

@@ -20,6 +20,11 @@ class IdentityTransform final : public ObjectTransform {
              Eigen::Vector3d* x) const override;
   bool Evaluate(const double* params, const double* eye, const Eigen::Vector3d& Xbar, Order order,
                 TransformDerivatives* d) const override;
+  bool Inverse(const double* params, const double* eye, const Eigen::Vector3d& x,
+               Eigen::Vector3d* Xbar) const override {
+    *Xbar = x;
+    return true;
+  }
 
  private:
   std::vector<ParamInfo> info_;

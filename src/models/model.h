@@ -132,6 +132,27 @@ class ObjectTransform : public Model {
                                 TransformDerivatives* d) const {
     return Evaluate(params, eye, Xbar, order, d);
   }
+  // X̄ = U⁻¹(x) where U is invertible (map projections, Helmert, cylinder):
+  // projection centres given in X̄ by a project file go through U into x, and
+  // adjusted centres come back through this. False if the transform has no
+  // inverse (the default) or x lies outside its range.
+  virtual bool Inverse(const double* params, const double* eye, const Eigen::Vector3d& x,
+                       Eigen::Vector3d* Xbar) const {
+    return false;
+  }
+  // Whether `eye` (an image's projection centre in x, m) is an admissible
+  // viewpoint for this transform (two-media: above the interface); says why
+  // not in *error.
+  virtual bool CheckEye(const double* params, const Eigen::Vector3d& eye,
+                        std::string* error) const {
+    return true;
+  }
+  // Block-dependent defaults (a tangent point at the block centre): the
+  // project reader calls this with the centre of the block's object points
+  // X̄_centre (in X̄) before anything is evaluated; given[q] says whether the
+  // file set parameter q, and only parameters not given may be changed.
+  virtual void SetBlockDefaults(const Eigen::Vector3d& Xbar_centre, const std::vector<bool>& given,
+                                double* params) const {}
 };
 
 // ---------------------------------------------------------------------------
@@ -180,6 +201,12 @@ class TakingModel : public Model {
   // Returns false if the model has no viewpoint at all.
   virtual bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                                 ParamJacobian<3>* eye_p) const = 0;
+  // Moves the viewpoint parameters so that ProjectionCentre gives `eye`
+  // (x, m), leaving the attitude as it is: centres read in X̄ are brought into
+  // x through U with it. False if the model has no such parameters (RPC).
+  virtual bool SetProjectionCentre(double* params, const Eigen::Vector3d& eye) const {
+    return false;
+  }
 };
 
 // ---------------------------------------------------------------------------
