@@ -4,6 +4,7 @@
 //
 // In: X̄ in the user's (e.g. façade-aligned) system (m). Out: x cartesian (m).
 // Affine, so U_XX ≡ 0 and a frame image through it stays exact with one segment.
+// Inverse: X̄ = Rᵀ(x − x_T)/m (false for m = 0).
 // Parameters (this order): xT yT zT (m), m (1), Omega Phi Kappa (rad).
 
 #ifndef UNIAT_MODELS_HELMERT_TRANSFORM_H_

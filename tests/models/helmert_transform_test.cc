@@ -79,5 +79,32 @@ TEST(HelmertTransform, GeneratedMatchesCentralDifferences) {
   }
 }
 
+TEST(HelmertTransform, InverseRoundTrips) {
+  const auto U = MakeHelmertTransform();
+  const Json file = testing::LoadVectors("helmert.json");
+  for (const Json& c : file["cases"]) {
+    SCOPED_TRACE(c["id"].get<std::string>());
+    const std::vector<double> p = JsonParams(file, c);
+    const Eigen::Vector3d X = JsonVector(c["point"]);
+    Eigen::Vector3d back, x;
+    // The file's value (exact to rounding) back to its point: rounding of x
+    // (~|x_T|·1e-16) over m, well within 1e-9 of the coordinates.
+    ASSERT_TRUE(U->Inverse(p.data(), nullptr, JsonVector(c["value"]), &back));
+    const double scale = X.norm() + Eigen::Vector3d(p[0], p[1], p[2]).norm() / p[3];
+    EXPECT_TRUE(VectorNear(back, X, 0.0, 1e-13 * scale));
+    // And X̄ → x → X̄ through Apply.
+    ASSERT_TRUE(U->Apply(p.data(), nullptr, X, &x));
+    ASSERT_TRUE(U->Inverse(p.data(), nullptr, x, &back));
+    EXPECT_TRUE(VectorNear(back, X, 0.0, 1e-13 * scale));
+  }
+  // The identity inverts exactly; a zero scale has no inverse.
+  std::vector<double> p = U->DefaultParams();
+  Eigen::Vector3d back;
+  ASSERT_TRUE(U->Inverse(p.data(), nullptr, Eigen::Vector3d(1.5, -2.0, 3.25), &back));
+  EXPECT_EQ(back, Eigen::Vector3d(1.5, -2.0, 3.25));
+  p[3] = 0.0;
+  EXPECT_FALSE(U->Inverse(p.data(), nullptr, Eigen::Vector3d(1.5, -2.0, 3.25), &back));
+}
+
 }  // namespace
 }  // namespace uniat::models
