@@ -175,7 +175,8 @@ class TableManager final : public ceres::EvaluationCallback {
   TableManager(Block* block, ParameterSpace* space, bool universal)
       : block_(block), space_(space), universal_(universal),
         tables_(block->images.size()), boxes_(block->images.size()),
-        exact_(block->images.size(), false), residuals_(block->images.size()),
+        exact_(block->images.size(), false), choices_(block->images.size()),
+        chosen_(block->images.size(), false), residuals_(block->images.size()),
         observed_(block->images.size()) {
     for (const Observation& o : block->observations) observed_[o.image].push_back(o.point);
   }
@@ -208,6 +209,7 @@ class TableManager final : public ceres::EvaluationCallback {
           continue;
         }
       }
+      if (tables_[j].direct()) continue;  // the chain itself: nothing to rebuild
       const bool left = !exact_[j] && PointsLeftBox(j);
       if (changed[j] && !left && tables_[j].num_segments() > 1) {
         // Same split structure, re-formed and re-verified: the observations
@@ -235,7 +237,7 @@ class TableManager final : public ceres::EvaluationCallback {
   // Sticky segments at the current (accepted) point.
   void StickSegments() {
     for (int j = 0; j < static_cast<int>(residuals_.size()); ++j) {
-      if (tables_[j].num_segments() == 1) continue;  // nothing to choose
+      if (tables_[j].num_segments() <= 1) continue;  // nothing to choose (or direct)
       for (const auto& [point, r] : residuals_[j]) {
         r->set_segment(tables_[j].FindIndex(block_->points[point].Xbar));
       }
@@ -243,6 +245,7 @@ class TableManager final : public ceres::EvaluationCallback {
   }
 
   const models::SegmentTable& table(int j) const { return tables_[j]; }
+  const models::EvaluationChoice& choice(int j) const { return choices_[j]; }
   const models::SegmentTable* table_ptr(int j) const { return &tables_[j]; }
   int builds() const { return builds_; }
   int refreshes() const { return refreshes_; }
@@ -276,16 +279,35 @@ class TableManager final : public ceres::EvaluationCallback {
         (0.05 * box.size()).cwiseMax(Eigen::Vector3d::Constant(1e-3 * (1.0 + box.size().norm())));
     box.lo -= margin;
     box.hi += margin;
-    models::SegmentTableOptions options = block_->table_options;
-    options.tolerance = block_->ToleranceFor(image);
+    models::EvaluationChoiceOptions options;
+    options.mode = block_->evaluation_mode;
+    options.table = block_->table_options;
+    options.table.tolerance = block_->ToleranceFor(image);
+    // A rebuild during the solve keeps the evaluation chosen at the start:
+    // the choice is the image's, not the iterate's.
+    if (chosen_[j]) {
+      options.mode = choices_[j].table ? models::EvaluationMode::kTable
+                                       : models::EvaluationMode::kDirect;
+    }
+    std::vector<Eigen::Vector3d> points;
+    for (int p : observed_[j]) points.push_back(block_->points[p].Xbar);
     models::SegmentTable table;
-    if (!models::SegmentTable::Build(image.chain, box, options, &table, error)) {
+    models::EvaluationChoice choice;
+    if (!models::ChooseEvaluation(image.chain, box, points, static_cast<int>(points.size()),
+                                  options, &table, &choice, error)) {
       *error = "image " + image.id + ": " + *error;
       return false;
     }
     ++builds_;
-    const bool exact = table.num_segments() == 1 && !table.segment(0).has_R &&
-                       !table.segment(0).has_xi_quad && image.chain.IsAffineU();
+    if (!chosen_[j]) {
+      choices_[j] = choice;
+      chosen_[j] = true;
+    } else {
+      choices_[j].segments = choice.segments;
+      choices_[j].max_error = choice.max_error;
+      choices_[j].met_tolerance = choice.met_tolerance;
+    }
+    const bool exact = models::IsExactTable(image.chain, table);
     tables_[j] = std::move(table);
     boxes_[j] = box;
     exact_[j] = exact;
@@ -300,6 +322,8 @@ class TableManager final : public ceres::EvaluationCallback {
   std::vector<models::SegmentTable> tables_;
   std::vector<models::Box> boxes_;
   std::vector<bool> exact_;
+  std::vector<models::EvaluationChoice> choices_;  // per image, made at its first build
+  std::vector<bool> chosen_;
   std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)
   std::vector<std::vector<int>> observed_;  // observed points per image
   int builds_ = 0;
@@ -597,7 +621,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   for (size_t k = 0; k < order.size(); ++k) {
     const Observation& o = block->observations[k];
     order[k] = static_cast<int>(k);
-    keys[k] = {o.image, universal ? tables.table(o.image).FindIndex(block->points[o.point].Xbar) : 0};
+    const models::SegmentTable& t = tables.table(o.image);
+    keys[k] = {o.image, universal && !t.direct() ? t.FindIndex(block->points[o.point].Xbar) : 0};
   }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] < keys[b]; });
   for (int k : order) {
@@ -839,6 +864,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   for (int j = 0; j < num_images; ++j) {
     result->segments.push_back(universal ? tables.table(j).num_segments() : 0);
     result->table_max_error.push_back(universal ? tables.table(j).stats().max_error : 0.0);
+    result->evaluation.push_back(universal ? tables.choice(j) : models::EvaluationChoice{});
   }
 
   // Precision.

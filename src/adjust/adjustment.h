@@ -126,6 +126,8 @@ struct AdjustResult {
   // error the builder sampled.
   std::vector<int> segments;
   std::vector<double> table_max_error;
+  // Per image: table or direct evaluation, and why (universal residual only).
+  std::vector<models::EvaluationChoice> evaluation;
   int table_builds = 0;     // tables built (sampled and verified)
   int table_refreshes = 0;  // exact one-segment tables whose coefficients were updated
   double seconds = 0.0;  // wall time of the solve

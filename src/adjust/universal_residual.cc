@@ -149,6 +149,7 @@ UniversalResidual::UniversalResidual(const models::ImageChain* chain,
 bool UniversalResidual::Evaluate(double const* const* parameters, double* residuals,
                                  double** jacobians) const {
   const Eigen::Map<const Eigen::Vector3d> Xbar(parameters[0]);
+  if (table_->direct()) return EvaluateDirect(Xbar, residuals, jacobians);
   Eigen::Vector2d xp, xpk;
   Eigen::Matrix<double, 2, 3> J_form;
   const models::TaylorSegment& segment =
@@ -179,6 +180,41 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   // Image parameters: the model at the point.
   models::IdealDerivatives d;
   if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
+  const int num_G = static_cast<int>(J_p.cols());
+  models::ChainParamJacobian<2> J_all;
+  J_all.setZero(2, chain_->num_params());
+  J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
+  if (num_G > 0) J_all.rightCols(num_G) = J_p;
+  WriteStageJacobians(*layout_, sqrt_info_, J_all, jacobians);
+  return true;
+}
+
+bool UniversalResidual::EvaluateDirect(const Eigen::Vector3d& Xbar, double* residuals,
+                                       double** jacobians) const {
+  Eigen::Map<Eigen::Vector2d> r(residuals);
+  if (jacobians == nullptr) {
+    Eigen::Vector2d xpk;
+    if (!chain_->Project(Xbar, &xpk)) return false;
+    r = sqrt_info_ * (xp_obs_ - xpk);
+    return true;
+  }
+  // One evaluation of F∘U gives x', K = ∂x'/∂X̄ and the parameter Jacobian.
+  models::IdealDerivatives d;
+  if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
+  const int num_blocks = static_cast<int>(parameter_block_sizes().size());
+  const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);
+  Eigen::Vector2d xpk;
+  Eigen::Matrix2d G_xp;
+  models::ChainParamJacobian<2> J_p;
+  if (!chain_->EvaluateCorrection(d.xp, &xpk, &G_xp, stage_jacobians ? &J_p : nullptr)) {
+    return false;
+  }
+  r = sqrt_info_ * (xp_obs_ - xpk);
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
+    J_X = -sqrt_info_ * G_xp * d.K;
+  }
+  if (!stage_jacobians) return true;
   const int num_G = static_cast<int>(J_p.cols());
   models::ChainParamJacobian<2> J_all;
   J_all.setZero(2, chain_->num_params());

@@ -6,7 +6,9 @@
 // T the image's segment table (the Taylor form of F∘U), G applied exactly,
 // S = Σ^(-1/2) of the observation (whitened, so ceres::Covariance applies).
 // ∂r/∂X̄ comes from the Taylor form; ∂r/∂(image parameters) from the model at
-// the point (ImageChain::EvaluateIdeal: frame in closed form).
+// the point (ImageChain::EvaluateIdeal: frame in closed form). An image whose
+// chain is cheaper than its table (models/evaluation_choice.h) holds
+// SegmentTable::Direct, and the same residual evaluates the chain.
 //
 // Parameter blocks: X̄ (3, object units), then one block per chain stage that
 // has parameters, in chain order U_1 … U_n, F, G_1 … G_m. Each stage block
@@ -82,6 +84,9 @@ class UniversalResidual final : public ceres::CostFunction {
   int segment() const { return segment_; }
 
  private:
+  // A directly evaluated image (SegmentTable::Direct): the chain itself.
+  bool EvaluateDirect(const Eigen::Vector3d& Xbar, double* residuals, double** jacobians) const;
+
   const models::ImageChain* chain_;
   const models::SegmentTable* table_;
   ResidualLayout owned_layout_;

@@ -346,4 +346,41 @@ bool ImageToObjectAtHeight(const ImageChain& chain, const Eigen::Vector2d& xpk, 
   return r.norm() <= 1e-9 * (1.0 + xpk.norm());
 }
 
+bool ImageChain::KinkPlane(int* axis, double* value) const {
+  return !U_.empty() && U_[0].model->KinkPlane(U_[0].params.data(), axis, value);
+}
+
+bool CentreToCartesian(const std::vector<Stage<ObjectTransform>>& U, const Eigen::Vector3d& Xbar,
+                       Eigen::Vector3d* x) {
+  Eigen::Vector3d v = Xbar;
+  for (const auto& stage : U) {
+    if (stage.model->uses_eye()) continue;
+    Eigen::Vector3d next;
+    if (!stage.model->Apply(stage.params.data(), nullptr, v, &next)) return false;
+    v = next;
+  }
+  *x = v;
+  return true;
+}
+
+bool CentreToObject(const std::vector<Stage<ObjectTransform>>& U, const Eigen::Vector3d& x,
+                    Eigen::Vector3d* Xbar) {
+  Eigen::Vector3d v = x;
+  for (auto it = U.rbegin(); it != U.rend(); ++it) {
+    if (it->model->uses_eye()) continue;
+    Eigen::Vector3d previous;
+    if (!it->model->Inverse(it->params.data(), nullptr, v, &previous)) return false;
+    v = previous;
+  }
+  *Xbar = v;
+  return true;
+}
+
+bool CentresAreCartesian(const std::vector<Stage<ObjectTransform>>& U) {
+  for (const auto& stage : U) {
+    if (!stage.model->uses_eye() && stage.model->name() != "identity") return false;
+  }
+  return true;
+}
+
 }  // namespace uniat::models

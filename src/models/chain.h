@@ -100,6 +100,9 @@ class ImageChain {
   // True when U is affine and F is frame-like with R_F ≡ 0: the universal
   // form is then exact with one segment (the "rigid solution").
   bool IsAffineU() const;
+  // The kink plane X̄[axis] = value of the first U stage (ObjectTransform::
+  // KinkPlane; later stages' planes are not planes in X̄ and are not reported).
+  bool KinkPlane(int* axis, double* value) const;
   bool uses_eye() const;
   // The viewpoint handed to eye-dependent U (F's projection centre).
   const Eigen::Vector3d& eye() const { return eye_; }
@@ -140,6 +143,21 @@ class ImageChain {
 // (X̄1, X̄2) from `start`. Returns false if it does not converge.
 bool ImageToObjectAtHeight(const ImageChain& chain, const Eigen::Vector2d& xpk, double Xbar3,
                            const Eigen::Vector3d& start, Eigen::Vector3d* Xbar);
+
+// Projection centres in files are given in the object system X̄, like the
+// points; F holds them in the cartesian system x. A centre passes through
+// the transforms of U that do not depend on the viewpoint (map projections,
+// Helmert, cylinder); a viewpoint-dependent U (two-media, the paper's
+// curvature + refraction) takes the centre as the reference of its rays and
+// leaves it unchanged. Rotations (ω φ κ) are always those of x.
+// False if a transform is undefined there (or, back to X̄, has no inverse).
+bool CentreToCartesian(const std::vector<Stage<ObjectTransform>>& U, const Eigen::Vector3d& Xbar,
+                       Eigen::Vector3d* x);
+bool CentreToObject(const std::vector<Stage<ObjectTransform>>& U, const Eigen::Vector3d& x,
+                    Eigen::Vector3d* Xbar);
+// Whether CentreToCartesian is the identity for these transforms (no stage
+// moves a centre): files and F then agree.
+bool CentresAreCartesian(const std::vector<Stage<ObjectTransform>>& U);
 
 }  // namespace uniat::models
 

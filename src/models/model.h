@@ -153,6 +153,10 @@ class ObjectTransform : public Model {
   // file set parameter q, and only parameters not given may be changed.
   virtual void SetBlockDefaults(const Eigen::Vector3d& Xbar_centre, const std::vector<bool>& given,
                                 double* params) const {}
+  // A plane X̄[axis] = value of this transform's input across which its
+  // derivatives jump (two-media: the water surface): no Taylor segment may
+  // straddle it. False if there is none (the default).
+  virtual bool KinkPlane(const double* params, int* axis, double* value) const { return false; }
 };
 
 // ---------------------------------------------------------------------------

@@ -62,11 +62,29 @@ struct SampleResult {
   int skipped = 0;
 };
 
+// The box a segment is verified over: `box` scaled about its centre, but not
+// across the chain's kink plane (the form on the far side is another
+// segment's).
+Box VerificationBox(const ImageChain& chain, const Box& box, double scale) {
+  Box v;
+  const Eigen::Vector3d half = 0.5 * scale * box.size();
+  v.lo = box.centre() - half;
+  v.hi = box.centre() + half;
+  int axis;
+  double plane;
+  if (chain.KinkPlane(&axis, &plane)) {
+    if (box.lo[axis] >= plane) v.lo[axis] = std::max(v.lo[axis], plane);
+    if (box.hi[axis] <= plane) v.hi[axis] = std::min(v.hi[axis], plane);
+  }
+  return v;
+}
+
 SampleResult SampleError(const TaylorSegment& segment, const ImageChain& chain, const Box& box,
                          const SegmentTableOptions& options, std::mt19937* rng) {
   SampleResult result;
-  const Eigen::Vector3d c = box.centre();
-  const Eigen::Vector3d half = 0.5 * options.verify_scale * box.size();
+  const Box verify = VerificationBox(chain, box, options.verify_scale);
+  const Eigen::Vector3d c = verify.centre();
+  const Eigen::Vector3d half = 0.5 * verify.size();
   auto sample = [&](const Eigen::Vector3d& X) {
     ++result.evaluations;
     const double e = PointError(segment, chain, X);
@@ -131,9 +149,28 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
   bool all_met = true;
   int valid_segments = 0;
   std::mt19937 rng(options.seed);
+  int kink_axis = 0;
+  double kink_value = 0.0;
+  const bool has_kink = chain.KinkPlane(&kink_axis, &kink_value);
   while (!queue.empty()) {
     Pending p = queue.front();
     queue.pop_front();
+    // A box across the kink plane is split there before anything else.
+    if (has_kink && p.box.lo[kink_axis] < kink_value && kink_value < p.box.hi[kink_axis]) {
+      const int first = static_cast<int>(t.nodes_.size());
+      t.nodes_[p.node].axis = kink_axis;
+      t.nodes_[p.node].split = kink_value;
+      t.nodes_[p.node].child = first;
+      t.nodes_.push_back(Node{});
+      t.nodes_.push_back(Node{});
+      Box lower = p.box, upper = p.box;
+      lower.hi[kink_axis] = kink_value;
+      upper.lo[kink_axis] = kink_value;
+      queue.push_back({first, lower, p.depth + 1});
+      queue.push_back({first + 1, upper, p.depth + 1});
+      ++leaves;
+      continue;
+    }
     TaylorSegment segment;
     double err = kInf;
     if (BuildSegmentInBox(chain, p.box, &segment)) {
@@ -229,6 +266,14 @@ void SegmentTable::Invalidate() {
   stats_.met_tolerance = false;
 }
 
+SegmentTable SegmentTable::Direct(const Box& box) {
+  SegmentTable t;
+  t.box_ = box;
+  t.direct_ = true;
+  t.stats_.met_tolerance = true;  // the chain itself: exact
+  return t;
+}
+
 size_t SegmentTable::memory_bytes() const {
   return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node);
 }
@@ -236,6 +281,7 @@ size_t SegmentTable::memory_bytes() const {
 TableErrorSample MeasureTableError(const SegmentTable& table, const ImageChain& chain,
                                    const Box& box, int n, uint32_t seed) {
   TableErrorSample out;
+  if (table.direct()) return out;  // the chain itself: no error, nothing sampled
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double sum2 = 0.0;

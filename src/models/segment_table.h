@@ -13,7 +13,10 @@
 // the 27 points of a 3×3×3 grid (corners, edge and face midpoints, centre)
 // and random interior points, over the box enlarged by `verify_scale` about
 // its centre, so that trial points a little past a face stay in tolerance.
-// Lookup descends the binary split tree: O(log n).
+// Lookup descends the binary split tree: O(log n). A box across the chain's
+// kink plane (ObjectTransform::KinkPlane, the water surface of two-media) is
+// split there first, and a segment is verified on its own side only: no
+// segment straddles the kink.
 
 #ifndef UNIAT_MODELS_SEGMENT_TABLE_H_
 #define UNIAT_MODELS_SEGMENT_TABLE_H_
@@ -95,7 +98,7 @@ class SegmentTable {
 
   // x' = F(U(X̄)) through the form.
   bool ProjectIdeal(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) const {
-    return Find(Xbar).Evaluate(Xbar, xp);
+    return !direct_ && Find(Xbar).Evaluate(Xbar, xp);
   }
 
   // Replaces segment i's coefficients (same box): for a chain whose form is
@@ -112,6 +115,12 @@ class SegmentTable {
   // Makes every segment refuse every point (a table that could not be
   // rebuilt for the current parameters must not answer for them).
   void Invalidate();
+
+  // The "table" of a chain that is cheaper to evaluate than to tabulate
+  // (../shared/DESIGN.md "Where a table pays"): no segments; whoever holds it
+  // evaluates the chain itself. Find/FindIndex must not be called on it.
+  static SegmentTable Direct(const Box& box);
+  bool direct() const { return direct_; }
 
   int num_segments() const { return static_cast<int>(segments_.size()); }
   const TaylorSegment& segment(int i) const { return segments_[i]; }
@@ -134,6 +143,7 @@ class SegmentTable {
   Box box_;
   SegmentTableStats stats_;
   double tolerance_ = 0.0;
+  bool direct_ = false;
 };
 
 // The error of a table against its chain at `n` uniformly random points of

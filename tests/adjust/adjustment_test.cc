@@ -281,19 +281,28 @@ TEST(Adjustment, OptionsAreChecked) {
 namespace uniat::adjust {
 namespace {
 
+// The block seen through the paper's earth curvature + refraction U at its
+// first point (R = 6371 km, k = 1.6e-5).
+void WithCurvatureRefraction(Block* block) {
+  std::shared_ptr<const models::ObjectTransform> U = models::MakeCurvatureRefractionTransform();
+  const Eigen::Vector3d centre = block->points[0].Xbar;
+  for (Image& image : block->images) {
+    image.chain = models::ImageChain({{U, {centre[0], centre[1], 6371000.0, 1.6e-5}}},
+                                     image.chain.F(), image.chain.G());
+  }
+}
+
 // A block seen through the paper's earth curvature + refraction U: the
 // tables are no longer exact (several segments per image), are rebuilt as
 // the solver moves, and the universal residual must still land on the
 // rigorous solution (to the table tolerance's effect, far below σ).
 TEST(Adjustment, UniversalAndRigorousAgreeThroughANonLinearObjectSystem) {
   SimulatedBlock sim = SimulateFrameBlock(SmallBlock(17));
-  std::shared_ptr<const models::ObjectTransform> U = models::MakeCurvatureRefractionTransform();
-  const Eigen::Vector3d centre = sim.block.points[0].Xbar;
-  for (Image& image : sim.block.images) {
-    image.chain = models::ImageChain({{U, {centre[0], centre[1], 6371000.0, 1.6e-5}}},
-                                     image.chain.F(), image.chain.G());
-  }
+  WithCurvatureRefraction(&sim.block);
   sim.block.table_options.tolerance = 1e-4;  // px
+  // A closed form this cheap would be evaluated directly (auto): tabulate it
+  // to test the tables.
+  sim.block.evaluation_mode = models::EvaluationMode::kTable;
   SimulatedBlock rigorous = sim;
   AdjustOptions options = Quiet();
   AdjustResult ru, rr;
@@ -316,6 +325,57 @@ TEST(Adjustment, UniversalAndRigorousAgreeThroughANonLinearObjectSystem) {
     }
   }
   EXPECT_NEAR(ru.summary.final_cost, rr.summary.final_cost, 1e-4 * rr.summary.final_cost);
+}
+
+// Direct evaluation (the "table" of a cheap chain is the chain itself): the
+// same residual lands on the rigorous solution to rounding, since both
+// evaluate the same chain — only the derivatives' source differs.
+TEST(Adjustment, DirectEvaluationEqualsRigorous) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(19));
+  WithCurvatureRefraction(&sim.block);
+  sim.block.evaluation_mode = models::EvaluationMode::kDirect;
+  SimulatedBlock rigorous = sim;
+  AdjustOptions options = Quiet();
+  AdjustResult ru, rr;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &ru, &error)) << error;
+  options.residual = ResidualKind::kRigorous;
+  ASSERT_TRUE(Adjust(options, &rigorous.block, &rr, &error)) << error;
+  ASSERT_EQ(ru.evaluation.size(), sim.block.images.size());
+  for (size_t j = 0; j < sim.block.images.size(); ++j) {
+    EXPECT_FALSE(ru.evaluation[j].table) << "image " << sim.block.images[j].id;
+    EXPECT_EQ(ru.segments[j], 0);
+  }
+  for (size_t i = 0; i < sim.block.points.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(std::abs(sim.block.points[i].Xbar[k] - rigorous.block.points[i].Xbar[k]),
+                1e-4 * rr.point_sigma[i][k])
+          << "point " << sim.block.points[i].id;
+    }
+  }
+  EXPECT_NEAR(ru.summary.final_cost, rr.summary.final_cost, 1e-8 * rr.summary.final_cost);
+}
+
+// Auto: a frame block in a cartesian system is exact with one segment per
+// image and tabulated; the paper's curvature + refraction (a closed form
+// cheaper than a table lookup with its build amortised) is evaluated directly.
+TEST(Adjustment, AutoEvaluationTabulatesExactFormsAndEvaluatesCheapChainsDirectly) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(23));
+  SimulatedBlock curved = sim;
+  AdjustOptions options = Quiet();
+  options.compute_covariance = false;
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &r, &error)) << error;
+  for (const models::EvaluationChoice& c : r.evaluation) {
+    EXPECT_TRUE(c.table && c.exact) << c.reason;
+  }
+  WithCurvatureRefraction(&curved.block);
+  ASSERT_TRUE(Adjust(options, &curved.block, &r, &error)) << error;
+  int direct = 0;
+  for (const models::EvaluationChoice& c : r.evaluation) direct += c.table ? 0 : 1;
+  // Timing decides: allow the odd image to go the other way on a busy machine.
+  EXPECT_GE(direct, static_cast<int>(0.75 * curved.block.images.size()));
 }
 
 }  // namespace

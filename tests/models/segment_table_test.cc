@@ -17,6 +17,7 @@
 #include "models/curvature_refraction_transform.h"
 #include "models/frame_model.h"
 #include "models/helmert_transform.h"
+#include "models/two_media_transform.h"
 #include "test_util.h"
 
 namespace uniat::models {
@@ -236,6 +237,39 @@ TEST(SegmentTable, CurvatureRefractionNeedsSeveralSegmentsAndMeetsTheTolerance) 
   EXPECT_LT(e.max_error, options.tolerance);
   EXPECT_LE(e.rms_error, e.max_error);
   EXPECT_GT(e.rms_error, 0.0);
+}
+
+// Two-media (a kink at the water surface): the table splits at Z = z_w first,
+// no segment straddles it, and the tolerance holds on both sides at points
+// the builder never sampled — a loose tolerance, where a table may pay.
+TEST(SegmentTable, TwoMediaTableSplitsAtTheWaterSurface) {
+  constexpr double kWater = 150.0;  // z_w inside the height range 0..300
+  const ImageChain chain =
+      Chain({{std::shared_ptr<const ObjectTransform>(MakeTwoMediaTransform()), {kWater, 1.0, 1.34}}});
+  int axis = -1;
+  double plane = 0.0;
+  ASSERT_TRUE(chain.KinkPlane(&axis, &plane));
+  EXPECT_EQ(axis, 2);
+  EXPECT_EQ(plane, kWater);
+  const Box box = Footprint(chain);
+  ASSERT_LT(box.lo[2], kWater);
+  ASSERT_GT(box.hi[2], kWater);
+  SegmentTableOptions options;
+  options.tolerance = 0.05;  // px
+  const SegmentTable table = BuildTable(chain, box, options);
+  EXPECT_TRUE(table.stats().met_tolerance) << table.num_segments() << " segments";
+  int below = 0, above = 0;
+  for (int i = 0; i < table.num_segments(); ++i) {
+    const Box& b = table.segment_box(i);
+    EXPECT_TRUE(b.hi[2] <= kWater || b.lo[2] >= kWater)
+        << "segment " << i << " straddles the surface: " << b.lo[2] << " .. " << b.hi[2];
+    (b.hi[2] <= kWater ? below : above) += 1;
+  }
+  EXPECT_GT(below, 0);
+  EXPECT_GT(above, 0);
+  const TableErrorSample e = MeasureTableError(table, chain, box, 4000, 777);
+  EXPECT_EQ(e.count, 4000);
+  EXPECT_LT(e.max_error, options.tolerance);
 }
 
 TEST(SegmentTable, OneSegmentWouldNotDo) {

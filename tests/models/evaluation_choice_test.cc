@@ -1,0 +1,146 @@
+// Table or direct evaluation (evaluation_choice.h): an exact one-segment form
+// is always tabulated; a tolerance a table cannot meet within the auto limit
+// goes direct; requested modes are obeyed; the choice's figures are filled.
+
+#include "models/evaluation_choice.h"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "models/curvature_refraction_transform.h"
+#include "models/frame_model.h"
+#include "models/rotation.h"
+
+namespace uniat::models {
+namespace {
+
+const Eigen::Vector4d kExtent(-5000.0, -3500.0, 5000.0, 3500.0);
+const Eigen::Vector3d kEye(2000.0, 3000.0, 1500.0);
+
+ImageChain Chain(std::vector<Stage<ObjectTransform>> U) {
+  double q[4];
+  QuaternionFromOmegaPhiKappa(0.02, -0.015, 0.5, q);
+  ImageChain chain(std::move(U),
+                   {std::make_shared<FrameModel>(),
+                    {kEye[0], kEye[1], kEye[2], q[0], q[1], q[2], q[3], 10000.0, 1.5, -2.5}},
+                   {});
+  std::string error;
+  EXPECT_TRUE(chain.Check(&error)) << error;
+  return chain;
+}
+
+// 32× the earth's curvature and strong refraction: several segments at 1e-3 px.
+ImageChain CurvRefChain() {
+  return Chain({{std::shared_ptr<const ObjectTransform>(MakeCurvatureRefractionTransform()),
+                 {kEye[0] + 800.0, kEye[1] - 600.0, 2e5, 1e-4}}});
+}
+
+Box Footprint(const ImageChain& chain) {
+  Box box;
+  EXPECT_TRUE(FootprintBox(chain, kExtent, 0.0, 300.0, Eigen::Vector3d(kEye[0], kEye[1], 0.0), &box));
+  return box;
+}
+
+TEST(EvaluationChoice, ParsesAndNamesModes) {
+  EvaluationMode mode = EvaluationMode::kTable;
+  EXPECT_TRUE(ParseEvaluationMode("auto", &mode));
+  EXPECT_EQ(mode, EvaluationMode::kAuto);
+  EXPECT_TRUE(ParseEvaluationMode("direct", &mode));
+  EXPECT_EQ(mode, EvaluationMode::kDirect);
+  EXPECT_TRUE(ParseEvaluationMode("table", &mode));
+  EXPECT_EQ(mode, EvaluationMode::kTable);
+  EXPECT_FALSE(ParseEvaluationMode("Table", &mode));
+  EXPECT_STREQ(EvaluationModeName(EvaluationMode::kDirect), "direct");
+}
+
+TEST(EvaluationChoice, ExactFormIsTabulatedWithOneSegment) {
+  const ImageChain chain = Chain({});
+  SegmentTable table;
+  EvaluationChoice choice;
+  std::string error;
+  ASSERT_TRUE(ChooseEvaluation(chain, Footprint(chain), {}, 100, {}, &table, &choice, &error))
+      << error;
+  EXPECT_TRUE(choice.table);
+  EXPECT_TRUE(choice.exact);
+  EXPECT_FALSE(table.direct());
+  EXPECT_EQ(table.num_segments(), 1);
+  EXPECT_TRUE(IsExactTable(chain, table));
+}
+
+TEST(EvaluationChoice, RequestedModesAreObeyed) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  EvaluationChoiceOptions options;
+  SegmentTable table;
+  EvaluationChoice choice;
+  std::string error;
+  options.mode = EvaluationMode::kTable;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {}, 100, options, &table, &choice, &error)) << error;
+  EXPECT_TRUE(choice.table);
+  EXPECT_FALSE(choice.exact);
+  EXPECT_GT(table.num_segments(), 1);
+  EXPECT_EQ(choice.segments, table.num_segments());
+  EXPECT_TRUE(choice.met_tolerance);
+  EXPECT_LE(choice.max_error, options.table.tolerance);
+  EXPECT_FALSE(IsExactTable(chain, table));
+
+  options.mode = EvaluationMode::kDirect;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {}, 100, options, &table, &choice, &error)) << error;
+  EXPECT_FALSE(choice.table);
+  EXPECT_TRUE(table.direct());
+  EXPECT_EQ(table.num_segments(), 0);
+  Eigen::Vector2d xp;
+  EXPECT_FALSE(table.ProjectIdeal(box.centre(), &xp)) << "a direct table holds no form";
+  EXPECT_EQ(MeasureTableError(table, chain, box, 10, 1).count, 0);
+}
+
+TEST(EvaluationChoice, AutoGoesDirectWhereTheTableCannotMeetTheTolerance) {
+  const ImageChain chain = CurvRefChain();
+  EvaluationChoiceOptions options;
+  options.table.tolerance = 1e-7;  // px: far below what 4 segments reach
+  options.auto_max_segments = 4;
+  SegmentTable table, candidate;
+  EvaluationChoice choice;
+  std::string error;
+  ASSERT_TRUE(ChooseEvaluation(chain, Footprint(chain), {}, 100, options, &table, &choice, &error,
+                               &candidate))
+      << error;
+  EXPECT_FALSE(choice.table);
+  EXPECT_TRUE(table.direct());
+  EXPECT_FALSE(choice.met_tolerance);
+  EXPECT_NE(choice.reason.find("tolerance not met"), std::string::npos) << choice.reason;
+  EXPECT_GT(candidate.num_segments(), 0) << "the candidate table is handed out";
+  EXPECT_LE(candidate.num_segments(), 4);
+}
+
+TEST(EvaluationChoice, AutoTimesBothAndAmortisesTheBuild) {
+  const ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  EvaluationChoiceOptions options;
+  SegmentTable table;
+  EvaluationChoice choice;
+  std::string error;
+  // One observation: the build cannot pay for itself.
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {box.centre()}, 1, options, &table, &choice, &error))
+      << error;
+  EXPECT_GT(choice.table_ns, 0.0);
+  EXPECT_GT(choice.direct_ns, 0.0);
+  EXPECT_GT(choice.build_seconds, 0.0);
+  EXPECT_FALSE(choice.table) << choice.reason;
+  EXPECT_TRUE(table.direct());
+}
+
+TEST(EvaluationChoice, RequiredTableOverAnEmptyBoxFails) {
+  const ImageChain chain = CurvRefChain();
+  EvaluationChoiceOptions options;
+  options.mode = EvaluationMode::kTable;
+  SegmentTable table;
+  EvaluationChoice choice;
+  std::string error;
+  EXPECT_FALSE(ChooseEvaluation(chain, Box::Empty(), {}, 10, options, &table, &choice, &error));
+  EXPECT_NE(error.find("empty"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace uniat::models
