@@ -1,6 +1,7 @@
 #include "adjust/block.h"
 
 #include <cmath>
+#include <limits>
 
 namespace uniat::adjust {
 
@@ -88,6 +89,23 @@ bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* er
   return true;
 }
 
+Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x) {
+  Eigen::Vector3d Xbar;
+  if (!models::CentreToObject(image.chain.U(), x, &Xbar)) {
+    return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return Xbar;
+}
+
+Eigen::Vector3d ObjectCentre(const Image& image) {
+  const auto& F = image.chain.F();
+  Eigen::Vector3d x;
+  if (!F.model->ProjectionCentre(F.params.data(), &x, nullptr)) {
+    return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return ObjectCentre(image, x);
+}
+
 bool BuildImageTable(const Block& block, int i, models::SegmentTable* table, models::Box* box,
                      std::string* error) {
   if (!ImageFootprint(block, i, box, error)) return false;
@@ -122,6 +140,7 @@ bool ImageProjector::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) 
     ++outside_count_;
     return chain_->Project(Xbar, xpk);
   }
+  if (table_.direct()) return chain_->Project(Xbar, xpk);
   Eigen::Vector2d xp;
   return table_.ProjectIdeal(Xbar, &xp) && chain_->Correct(xp, xpk);
 }

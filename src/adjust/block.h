@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "models/chain.h"
+#include "models/evaluation_choice.h"
 #include "models/segment_table.h"
 
 namespace uniat::adjust {
@@ -100,6 +101,9 @@ struct Block {
   double height_max = 0.0;
   // Segment table options; tolerance <= 0 means the camera unit's default.
   models::SegmentTableOptions table_options;
+  // Table or direct evaluation per image in the adjustment
+  // (models/evaluation_choice.h): auto chooses the faster.
+  models::EvaluationMode evaluation_mode = models::EvaluationMode::kAuto;
 
   int FindImage(const std::string& id) const;   // -1 if absent
   int FindPoint(const std::string& id) const;   // -1 if absent (linear)
@@ -107,6 +111,13 @@ struct Block {
   // The table tolerance for an image (observed units).
   double ToleranceFor(const Image& image) const;
 };
+
+// The projection centre of an image in the object system X̄ (as files give
+// it; models/chain.h CentreToObject): NaN where F has no centre or U no
+// inverse there.
+Eigen::Vector3d ObjectCentre(const Image& image);
+// The same for a position in x (a GNSS prior's value).
+Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x);
 
 // The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.
 double DefaultTolerance(const std::string& unit);

@@ -5,9 +5,12 @@
 #include <map>
 #include <set>
 
+#include <Eigen/LU>
+
 #include "io/json_document.h"
 #include "io/read_error.h"
 #include "io/text_table.h"
+#include "models/chain.h"
 #include "models/rotation.h"
 
 namespace uniat::io {
@@ -225,7 +228,8 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
 
 std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
     const JsonDocument& doc, const json& root, const models::ModelRegistry& registry,
-    AngleUnit unit, std::vector<adjust::ParamFreedom>* freedom) {
+    AngleUnit unit, std::vector<adjust::ParamFreedom>* freedom,
+    std::vector<std::vector<bool>>* given_out, std::vector<std::string>* pointers) {
   std::vector<models::Stage<models::ObjectTransform>> U;
   if (!root.contains("object_system")) return U;
   json list = root["object_system"];
@@ -242,6 +246,10 @@ std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
     if (!model) doc.Fail(ptr + "/model", "unknown object transform '" + name + "'");
     const GivenParams given = ReadParams(doc, list[i], ptr, *model, unit, false);
     freedom->push_back(ReadFreedom(doc, list[i], ptr, {model.get()}));
+    std::vector<bool> given_flags;
+    for (const auto& info : model->params_info()) given_flags.push_back(given.count(info.name) > 0);
+    given_out->push_back(std::move(given_flags));
+    pointers->push_back(ptr);
     models::Stage<models::ObjectTransform> stage;
     stage.params = ResolveParams(doc, ptr, *model, given);
     stage.model = std::move(model);
@@ -364,7 +372,58 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   const AngleUnit unit = project.angle_unit;
   adjust::Block& block = project.block;
 
-  const auto U = ReadObjectSystem(doc, root, registry, unit, &block.object_system_freedom);
+  std::vector<std::vector<bool>> U_given;
+  std::vector<std::string> U_pointers;
+  auto U = ReadObjectSystem(doc, root, registry, unit, &block.object_system_freedom, &U_given,
+                            &U_pointers);
+  // Object points first: block-dependent defaults of U (a tangent point at
+  // the block centre) come from their centre.
+  std::string point_file;
+  std::vector<int> point_lines;
+  if (root.contains("points")) {
+    const json& pts = root["points"];
+    if (!pts.is_string()) doc.Fail("/points", "\"points\" must name a table file 'id X Y Z'");
+    point_file = Resolve(path, pts.get<std::string>());
+    block.points = ReadPointTable(point_file, &point_lines);
+  }
+  if (!block.points.empty()) {
+    Eigen::Vector3d lo = block.points[0].Xbar, hi = lo;
+    for (const auto& p : block.points) {
+      lo = lo.cwiseMin(p.Xbar);
+      hi = hi.cwiseMax(p.Xbar);
+    }
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    for (size_t i = 0; i < U.size(); ++i) {
+      U[i].model->SetBlockDefaults(centre, U_given[i], U[i].params.data());
+    }
+  }
+  for (size_t i = 0; i < U.size(); ++i) {
+    std::string why;
+    if (!U[i].model->CheckParams(U[i].params.data(), &why)) doc.Fail(U_pointers[i], why);
+  }
+  const bool centres_cartesian = models::CentresAreCartesian(U);
+  // Every point must lie where the object system is defined and regular
+  // (not on a cylinder's axis, inside a map projection's domain).
+  for (size_t i = 0; i < block.points.size() && !centres_cartesian; ++i) {
+    Eigen::Vector3d v = block.points[i].Xbar;
+    for (const auto& stage : U) {
+      if (stage.model->uses_eye()) continue;
+      models::TransformDerivatives d;
+      std::string why = stage.model->name() + ": the transform is undefined there";
+      if (!stage.model->Evaluate(stage.params.data(), nullptr, v, models::Order::kFirst, &d)) {
+        throw ReadError(point_file, point_lines[i], "point '" + block.points[i].id + "': " + why);
+      }
+      const double scale = d.U_X.cwiseAbs().maxCoeff();
+      if (!(std::abs(d.U_X.determinant()) > 1e-12 * scale * scale * scale)) {
+        throw ReadError(point_file, point_lines[i],
+                        "point '" + block.points[i].id + "': the object system '" +
+                            stage.model->name() +
+                            "' is singular there (its Jacobian has no inverse; a cylinder's "
+                            "axis)");
+      }
+      v = d.x;
+    }
+  }
 
   if (!root.contains("cameras") || !root["cameras"].is_array() || root["cameras"].empty()) {
     doc.Fail(root.contains("cameras") ? "/cameras" : "", "\"cameras\" must be a non-empty list");
@@ -419,6 +478,15 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       stage.params = ResolveParams(doc, cam.G_ptr[g], *cam.G[g], given);
       G.push_back(std::move(stage));
     }
+    // The centre is given in X̄, like the points: F holds it in x.
+    Eigen::Vector3d centre, centre_x;
+    if (!centres_cartesian && F.model->ProjectionCentre(F.params.data(), &centre, nullptr)) {
+      if (!models::CentreToCartesian(U, centre, &centre_x) ||
+          !F.model->SetProjectionCentre(F.params.data(), centre_x)) {
+        fail("image '" + s.id + "': its projection centre cannot be brought into the cartesian "
+             "system of the object transforms");
+      }
+    }
     adjust::Image image;
     image.freedom = s.freedom;
     image.id = s.id;
@@ -426,15 +494,15 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     image.chain = models::ImageChain(U, F, G);
     std::string error;
     if (!image.chain.Check(&error)) fail("image '" + s.id + "': " + error);
+    for (const auto& stage : U) {
+      if (stage.model->uses_eye() &&
+          !stage.model->CheckEye(stage.params.data(), image.chain.eye(), &error)) {
+        fail("image '" + s.id + "': " + error);
+      }
+    }
     block.images.push_back(std::move(image));
   }
   if (block.images.empty()) doc.Fail("/images", "the project has no images");
-
-  if (root.contains("points")) {
-    const json& pts = root["points"];
-    if (!pts.is_string()) doc.Fail("/points", "\"points\" must name a table file 'id X Y Z'");
-    block.points = ReadPointTable(Resolve(path, pts.get<std::string>()));
-  }
 
   if (root.contains("height_range")) {
     const json& h = root["height_range"];
@@ -476,9 +544,14 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
         if (!(block.table_options.verify_scale >= 1.0 && block.table_options.verify_scale <= 4.0)) {
           doc.Fail(ptr, "verify_scale must lie in [1, 4]");
         }
+      } else if (it.key() == "evaluation") {
+        if (!it.value().is_string() ||
+            !models::ParseEvaluationMode(it.value().get<std::string>(), &block.evaluation_mode)) {
+          doc.Fail(ptr, "evaluation must be \"auto\", \"table\" or \"direct\"");
+        }
       } else {
         doc.Fail(ptr, "unknown segments setting '" + it.key() +
-                          "' (tolerance, max_segments, verify_scale)");
+                          "' (tolerance, max_segments, verify_scale, evaluation)");
       }
     }
   }
@@ -583,11 +656,18 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
         throw ReadError(file, row.line, "duplicate GNSS prior for image '" + row.fields[0] + "'");
       }
       const char* names[3] = {"X0", "Y0", "Z0"};
+      Eigen::Vector3d value;
+      for (int a = 0; a < 3; ++a) value[a] = ParseNumber(file, row, 1 + a, names[a]);
+      // Given in X̄ like the images' centres; F's X0 Y0 Z0 are in x.
+      if (!centres_cartesian && !models::CentreToCartesian(U, value, &value)) {
+        throw ReadError(file, row.line, "image '" + row.fields[0] +
+                                            "': the GNSS centre is outside the object system");
+      }
       for (int a = 0; a < 3; ++a) {
         if (block.images[j].chain.F().model->ParamIndex(names[a]) < 0) {
           throw ReadError(file, row.line, "image '" + row.fields[0] + "': its taking model has no " + names[a]);
         }
-        block.param_priors.push_back({j, names[a], ParseNumber(file, row, 1 + a, names[a]),
+        block.param_priors.push_back({j, names[a], value[a],
                                       positive(file, row, 4 + a, std::string("sigma") + "XYZ"[a])});
       }
     }

@@ -33,8 +33,8 @@ void ImageRow(std::ostream& out, const adjust::Image& image, bool with_camera,
   if (qw >= 0) models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
   out << image.id << " ";
   if (with_camera) out << block.cameras[image.camera].id << " ";
-  out << F.params[F.model->ParamIndex("X0")] << " " << F.params[F.model->ParamIndex("Y0")] << " "
-      << F.params[F.model->ParamIndex("Z0")] << " " << opk[0] / kDeg << " " << opk[1] / kDeg << " "
+  const Eigen::Vector3d centre = adjust::ObjectCentre(image);  // X̄, as files give it
+  out << centre[0] << " " << centre[1] << " " << centre[2] << " " << opk[0] / kDeg << " " << opk[1] / kDeg << " "
       << opk[2] / kDeg << "\n";
 }
 
@@ -87,6 +87,26 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   project["description"] = description;
   project["angle_unit"] = "deg";
   project["height_range"] = {block.height_min, block.height_max};
+  if (!block.images.empty() && !block.images[0].chain.U().empty()) {
+    // Object-system parameters are the block's: any image holds them.
+    nlohmann::json list = nlohmann::json::array();
+    const auto& U = block.images[0].chain.U();
+    for (size_t i = 0; i < U.size(); ++i) {
+      nlohmann::json params = nlohmann::json::object();
+      const auto& info = U[i].model->params_info();
+      for (size_t q = 0; q < info.size(); ++q) {
+        params[info[q].name] = info[q].unit == "rad" ? U[i].params[q] / kDeg : U[i].params[q];
+      }
+      nlohmann::json stage = {{"model", U[i].model->name()}, {"params", params}};
+      if (i < block.object_system_freedom.size()) {
+        const adjust::ParamFreedom& freedom = block.object_system_freedom[i];
+        if (!freedom.free.empty()) stage["free"] = freedom.free;
+        if (!freedom.fixed.empty()) stage["fixed"] = freedom.fixed;
+      }
+      list.push_back(stage);
+    }
+    project["object_system"] = list.size() == 1 ? list[0] : list;
+  }
   nlohmann::json cameras = nlohmann::json::array();
   for (size_t c = 0; c < block.cameras.size(); ++c) {
     nlohmann::json cam = CameraJson(block, static_cast<int>(c));
@@ -109,10 +129,15 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
     nlohmann::json images = nlohmann::json::array();
     for (const auto& image : block.images) {
       const auto& F = image.chain.F();
+      // The centre as files give it (X̄): F's parameters with the centre moved.
+      std::vector<double> values = F.params;
+      if (!models::CentresAreCartesian(image.chain.U())) {
+        F.model->SetProjectionCentre(values.data(), adjust::ObjectCentre(image));
+      }
       nlohmann::json params = nlohmann::json::object();
       const auto& info = F.model->params_info();
       for (size_t i = 0; i < info.size(); ++i) {
-        if (info[i].scope != models::ParamScope::kCamera) params[info[i].name] = F.params[i];
+        if (info[i].scope != models::ParamScope::kCamera) params[info[i].name] = values[i];
       }
       nlohmann::json im = {{"id", image.id}, {"camera", block.cameras[image.camera].id}, {"params", params}};
       if (!image.freedom.free.empty()) im["free"] = image.freedom.free;
@@ -164,7 +189,9 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
     if (a.param != "X0" || b.param != "Y0" || c.param != "Z0" || a.image != b.image || a.image != c.image) {
       throw std::runtime_error("WriteProject: priors other than X0 Y0 Z0 triples are not written");
     }
-    gnss << block.images[a.image].id << " " << a.value << " " << b.value << " " << c.value << " " << a.sigma
+    const Eigen::Vector3d value =
+        adjust::ObjectCentre(block.images[a.image], Eigen::Vector3d(a.value, b.value, c.value));
+    gnss << block.images[a.image].id << " " << value[0] << " " << value[1] << " " << value[2] << " " << a.sigma
          << " " << b.sigma << " " << c.sigma << "\n";
     has_gnss = true;
   }

@@ -12,6 +12,17 @@
 namespace uniat::io {
 namespace {
 
+// "table (exact)", "table, 12 segments", "direct" or "rigorous".
+std::string EvaluationText(const adjust::AdjustResult& r, size_t j) {
+  if (j >= r.evaluation.size() || (r.segments[j] == 0 && r.evaluation[j].reason.empty())) {
+    return "rigorous";
+  }
+  const models::EvaluationChoice& c = r.evaluation[j];
+  if (!c.table) return "direct";
+  if (c.exact) return "table (exact)";
+  return "table, " + std::to_string(r.segments[j]) + (r.segments[j] == 1 ? " segment" : " segments");
+}
+
 std::string AngleName(AngleUnit unit) {
   return unit == AngleUnit::kDeg ? "deg" : unit == AngleUnit::kGon ? "gon" : "rad";
 }
@@ -25,11 +36,6 @@ bool ImageAngles(const adjust::Image& image, AngleUnit unit, double* opk) {
   models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
   for (int i = 0; i < 3; ++i) opk[i] /= RadiansPer(unit);
   return true;
-}
-
-double FParam(const adjust::Image& image, const char* name) {
-  const int i = image.chain.F().model->ParamIndex(name);
-  return i >= 0 ? image.chain.F().params[i] : std::nan("");
 }
 
 const char* KindName(adjust::PointKind kind) {
@@ -51,7 +57,9 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
                       {"rms", r.images[j].rms},
                       {"rms_normalized", r.images[j].rms_normalized},
                       {"flagged", r.images[j].flagged},
-                      {"segments", r.segments[j]}});
+                      {"segments", r.segments[j]},
+                      {"evaluation", EvaluationText(r, j)},
+                      {"evaluation_reason", j < r.evaluation.size() ? r.evaluation[j].reason : ""}});
   }
   json cameras = json::array();
   for (const auto& c : r.cameras) {
@@ -154,13 +162,13 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   }
 
   md << "## Images\n\n| image | observations | RMS (" << unit
-     << ") | RMS v/σ | flagged | segments | σX0 | σY0 | σZ0 | σω | σφ | σκ (" << AngleName(project.angle_unit)
+     << ") | RMS v/σ | flagged | evaluation | σX0 | σY0 | σZ0 | σω | σφ | σκ (" << AngleName(project.angle_unit)
      << ") |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (size_t j = 0; j < r.images.size(); ++j) {
     const auto& s = r.images[j];
     const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
     md << "| " << s.id << " | " << s.observations << " | " << s.rms << " | " << s.rms_normalized
-       << " | " << s.flagged << " | " << r.segments[j] << " | " << r.image_position_sigma[j][0] << " | "
+       << " | " << s.flagged << " | " << EvaluationText(r, j) << " | " << r.image_position_sigma[j][0] << " | "
        << r.image_position_sigma[j][1] << " | " << r.image_position_sigma[j][2] << " | " << sr[0]
        << " | " << sr[1] << " | " << sr[2] << " |\n";
   }
@@ -197,7 +205,8 @@ void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) throw std::runtime_error(dir + ": cannot create the output folder");
-  const char* outputs[5] = {"report.md", "report.json", "images.txt", "points.txt", "residuals.txt"};
+  const char* outputs[6] = {"report.md",  "report.json",   "images.txt",
+                            "points.txt", "residuals.txt", "points_cartesian.txt"};
   for (const char* name : outputs) {
     const fs::path out = fs::path(dir) / name;
     for (const std::string& input : project.input_files) {
@@ -218,8 +227,9 @@ void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
     double opk[3] = {std::nan(""), std::nan(""), std::nan("")};
     ImageAngles(image, project.angle_unit, opk);
     const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
-    images << image.id << " " << FParam(image, "X0") << " " << FParam(image, "Y0") << " "
-           << FParam(image, "Z0") << " " << opk[0] << " " << opk[1] << " " << opk[2] << std::setprecision(6)
+    const Eigen::Vector3d centre = adjust::ObjectCentre(image);  // X̄, as files give it
+    images << image.id << " " << centre[0] << " " << centre[1] << " "
+           << centre[2] << " " << opk[0] << " " << opk[1] << " " << opk[2] << std::setprecision(6)
            << " " << r.image_position_sigma[j][0] << " " << r.image_position_sigma[j][1] << " "
            << r.image_position_sigma[j][2] << " " << sr[0] << " " << sr[1] << " " << sr[2]
            << std::setprecision(12) << "\n";
@@ -232,6 +242,24 @@ void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
     points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << std::setprecision(6)
            << " " << r.point_sigma[i][0] << " " << r.point_sigma[i][1] << " " << r.point_sigma[i][2]
            << " " << KindName(p.kind) << std::setprecision(12) << "\n";
+  }
+  // In an object system other than cartesian (developed cylinder
+  // coordinates, UTM): the points also in the cartesian system x = U(X̄) of
+  // the adjusted U (its viewpoint-free stages).
+  const auto& U = block.images.empty() ? std::vector<models::Stage<models::ObjectTransform>>{}
+                                       : block.images[0].chain.U();
+  const bool cartesian_too = !models::CentresAreCartesian(U);
+  std::ostringstream cartesian;
+  cartesian << std::setprecision(12);
+  if (cartesian_too) {
+    cartesian << "# uniat adjusted object points in the cartesian system x = U(X) (m)\n"
+              << "# id x y z kind\n";
+    for (const auto& p : block.points) {
+      Eigen::Vector3d x;
+      if (!models::CentreToCartesian(U, p.Xbar, &x)) x.setConstant(std::nan(""));
+      cartesian << p.id << " " << x[0] << " " << x[1] << " " << x[2] << " " << KindName(p.kind)
+                << "\n";
+    }
   }
   std::ostringstream residuals;
   residuals << std::setprecision(6);
@@ -248,6 +276,9 @@ void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
   WriteFileAtomically((fs::path(dir) / "images.txt").string(), images.str());
   WriteFileAtomically((fs::path(dir) / "points.txt").string(), points.str());
   WriteFileAtomically((fs::path(dir) / "residuals.txt").string(), residuals.str());
+  if (cartesian_too) {
+    WriteFileAtomically((fs::path(dir) / "points_cartesian.txt").string(), cartesian.str());
+  }
   WriteFileAtomically((fs::path(dir) / "report.md").string(), ReportMarkdown(project, options, r));
   WriteFileAtomically((fs::path(dir) / "report.json").string(),
                       ReportJson(project, options, r).dump(1) + "\n");

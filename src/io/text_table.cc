@@ -51,6 +51,12 @@ double ParseNumber(const std::string& path, const TableRow& row, int field,
 }
 
 std::vector<adjust::ObjectPoint> ReadPointTable(const std::string& path) {
+  std::vector<int> lines;
+  return ReadPointTable(path, &lines);
+}
+
+std::vector<adjust::ObjectPoint> ReadPointTable(const std::string& path, std::vector<int>* lines) {
+  lines->clear();
   std::vector<adjust::ObjectPoint> points;
   std::set<std::string> ids;
   for (const TableRow& row : ReadTable(path)) {
@@ -64,6 +70,7 @@ std::vector<adjust::ObjectPoint> ReadPointTable(const std::string& path) {
     p.Xbar = Eigen::Vector3d(ParseNumber(path, row, 1, "X"), ParseNumber(path, row, 2, "Y"),
                              ParseNumber(path, row, 3, "Z"));
     points.push_back(p);
+    lines->push_back(row.line);
   }
   return points;
 }

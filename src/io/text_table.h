@@ -29,6 +29,8 @@ double ParseNumber(const std::string& path, const TableRow& row, int field,
 // Object points `id X Y Z` (extra columns are ignored). Rejects duplicate
 // ids, missing columns and NaN/inf coordinates.
 std::vector<adjust::ObjectPoint> ReadPointTable(const std::string& path);
+// The same with each point's line in the file (for later checks' messages).
+std::vector<adjust::ObjectPoint> ReadPointTable(const std::string& path, std::vector<int>* lines);
 
 }  // namespace uniat::io
 

@@ -313,9 +313,12 @@ TEST(ParseProject, ObjectSystemAsOneTransformOrAList) {
 TEST(ParseProject, SegmentsSettings) {
   const Project p = ParseProject(
       Edit(kBase, "  \"height_range\"",
-           "  \"segments\": {\"tolerance\": 0.01, \"max_segments\": 7, \"verify_scale\": 1.5},\n"
+           "  \"segments\": {\"tolerance\": 0.01, \"max_segments\": 7, \"verify_scale\": 1.5,\n"
+           "               \"evaluation\": \"direct\"},\n"
            "  \"height_range\""),
       kPath);
+  EXPECT_EQ(p.block.evaluation_mode, models::EvaluationMode::kDirect);
+  EXPECT_EQ(ParseProject(kBase, kPath).block.evaluation_mode, models::EvaluationMode::kAuto);
   EXPECT_EQ(p.block.table_options.tolerance, 0.01);
   EXPECT_EQ(p.block.table_options.max_segments, 7);
   EXPECT_EQ(p.block.table_options.verify_scale, 1.5);
@@ -406,8 +409,8 @@ TEST(ParseProjectErrors, UnknownModelNames) {
   EXPECT_TRUE(FailsAt(Edit(kBase, "{\"model\": \"brown\"", "{\"model\": \"zeiss\""), "\"zeiss\"",
                       "unknown image correction 'zeiss'"));
   EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
-                           "  \"object_system\": {\n    \"model\": \"utm\"},\n  \"height_range\""),
-                      "\"utm\"", "unknown object transform 'utm'"));
+                           "  \"object_system\": {\n    \"model\": \"lambert\"},\n  \"height_range\""),
+                      "\"lambert\"", "unknown object transform 'lambert'"));
   EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
                            "  \"object_system\": [{\"model\": \"identity\"},\n"
                            "    {\"model\": \"mercator\"}],\n  \"height_range\""),
@@ -417,6 +420,81 @@ TEST(ParseProjectErrors, UnknownModelNames) {
                       "unknown correction key \"modl\""));
   EXPECT_TRUE(FailsAt(Edit(kBase, "\"model\": \"frame\"", "\"model\": \"\""), "\"model\": \"\"",
                       "\"model\" must be a non-empty string"));
+}
+
+// Object systems: centres are given in X̄ like the points and go through U
+// into the taking model's x; a viewpoint-dependent U leaves them as given.
+TEST(ParseProject, ProjectionCentresGoThroughTheObjectSystem) {
+  const std::string utm = Edit(
+      Edit(kBase, "\"X0\": 10, \"Y0\": 20, \"Z0\": 1000,",
+           "\"X0\": 680000, \"Y0\": 5320000, \"Z0\": 1500,"),
+      "  \"height_range\"",
+      "  \"object_system\": {\"model\": \"utm\",\n"
+      "    \"params\": {\"zone\": 33, \"north\": 1, \"lat0\": 48, \"lon0\": 17.4, \"h0\": 0}},\n"
+      "  \"height_range\"");
+  const Project p = ParseProject(Edit(utm, "\"X0\": 500, \"Y0\": 20,",
+                                      "\"X0\": 681000, \"Y0\": 5320000,"),
+                                 kPath);
+  const adjust::Image& image = p.block.images[0];
+  ASSERT_EQ(image.chain.U().size(), 1u);
+  Eigen::Vector3d x;
+  ASSERT_TRUE(image.chain.U()[0].model->Apply(image.chain.U()[0].params.data(), nullptr,
+                                              Eigen::Vector3d(680000, 5320000, 1500), &x));
+  EXPECT_NEAR(FParam(image, "X0"), x[0], 1e-6);
+  EXPECT_NEAR(FParam(image, "Y0"), x[1], 1e-6);
+  EXPECT_NEAR(FParam(image, "Z0"), x[2], 1e-6);
+  EXPECT_GT(std::abs(FParam(image, "X0") - 680000.0), 1000.0) << "x is east-north-up, not UTM";
+  const Eigen::Vector3d back = adjust::ObjectCentre(image);
+  EXPECT_NEAR(back[0], 680000.0, 1e-6);
+  EXPECT_NEAR(back[1], 5320000.0, 1e-6);
+  EXPECT_NEAR(back[2], 1500.0, 1e-6);
+  // Two-media leaves the centre as given.
+  const Project w = ParseProject(
+      Edit(kBase, "  \"height_range\"",
+           "  \"object_system\": {\"model\": \"two-media\", \"params\": {\"z_w\": 12}},\n"
+           "  \"height_range\""),
+      kPath);
+  EXPECT_EQ(FParam(w.block.images[0], "X0"), 10.0);
+  EXPECT_EQ(FParam(w.block.images[0], "Z0"), 1000.0);
+}
+
+TEST(ParseProjectErrors, ObjectSystemDomain) {
+  // A UTM zone that does not exist (or none given).
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": {\"model\": \"utm\",\n"
+                           "    \"params\": {\"zone\": 61}},\n  \"height_range\""),
+                      "\"object_system\"", "utm: zone must be an integer 1..60 or 0 (UPS), got 61"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": {\"model\": \"utm\"},\n  \"height_range\""),
+                      "\"object_system\"", "utm: zone must be an integer 1..60 or 0 (UPS)"));
+  // N <= 0.
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": {\"model\": \"two-media\",\n"
+                           "    \"params\": {\"z_w\": 12, \"n_b\": 0}},\n  \"height_range\""),
+                      "\"object_system\"", "two-media: refractive index n_b must be > 0 (got 0)"));
+  // A camera below the water surface: the image's line.
+  const std::string water =
+      Edit(kBase, "  \"height_range\"",
+           "  \"object_system\": {\"model\": \"two-media\", \"params\": {\"z_w\": 1200}},\n"
+           "  \"height_range\"");
+  EXPECT_TRUE(FailsAt(water, "{\"id\": \"1\"",
+                      "image '1': two-media: the camera (Z0 = 1000) is at or below the water "
+                      "surface z_w = 1200"));
+}
+
+TEST(ReadProjectErrors, PointOnTheCylinderAxis) {
+  ScopedTempDir dir;
+  WriteTextFile(dir.File("points.txt"),
+                "# id s h d\n"
+                "P1 0.5 2.0 0.0\n"
+                "P2 1.0 3.0 -2.0\n");
+  const std::string text =
+      Edit(kBase, "  \"height_range\"",
+           "  \"object_system\": {\"model\": \"cylinder\", \"params\": {\"rho\": 2}},\n"
+           "  \"points\": \"points.txt\",\n  \"height_range\"");
+  WriteTextFile(dir.File("p.json"), text);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir.File("p.json")); }, dir.File("points.txt"), 3,
+                          "point 'P2': the object system 'cylinder' is singular there"));
 }
 
 TEST(ParseProjectErrors, UnknownParameterNames) {
@@ -558,7 +636,9 @@ TEST(ParseProjectErrors, BadSegmentsSettings) {
   };
   EXPECT_TRUE(FailsAt(with("\"tolerence\": 1"), "\"tolerence\"",
                       "unknown segments setting 'tolerence' "
-                      "(tolerance, max_segments, verify_scale)"));
+                      "(tolerance, max_segments, verify_scale, evaluation)"));
+  EXPECT_TRUE(FailsAt(with("\"evaluation\": \"fast\""), "\"evaluation\"",
+                      "evaluation must be \"auto\", \"table\" or \"direct\""));
   EXPECT_TRUE(FailsAt(with("\"tolerance\": 0"), "\"tolerance\"", "tolerance must be > 0"));
   EXPECT_TRUE(FailsAt(with("\"tolerance\": -1e-3"), "\"tolerance\"", "tolerance must be > 0"));
   EXPECT_TRUE(FailsAt(with("\"tolerance\": \"1\""), "\"tolerance\"", "tolerance must be a number"));
