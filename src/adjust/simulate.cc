@@ -26,8 +26,20 @@ double Terrain(double x, double y, double lo, double hi) {
 
 }  // namespace
 
-SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
-  std::mt19937 rng(o.seed);
+ObservationOptions ObservationOptionsOf(const FrameBlockOptions& o) {
+  ObservationOptions out;
+  out.image_sigma = o.image_sigma_px;
+  out.control_sigma_m = o.control_sigma_m;
+  out.gnss = o.gnss;
+  out.gnss_sigma_m = o.gnss_sigma_m;
+  out.start_position_sigma_m = o.start_position_sigma_m;
+  out.start_angle_sigma_deg = o.start_angle_sigma_deg;
+  out.start_point_sigma_m = o.start_point_sigma_m;
+  return out;
+}
+
+Block FrameBlockTruth(const FrameBlockOptions& o, std::mt19937* random) {
+  std::mt19937& rng = *random;
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
 
@@ -114,6 +126,13 @@ SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
     truth.points.push_back(make_point("T" + std::to_string(i + 1), x, y, PointKind::kTie));
   }
 
+  return truth;
+}
+
+SimulatedBlock ObserveTruth(Block truth, const ObservationOptions& o, std::mt19937* random,
+                            const std::function<bool(const ObjectPoint&, const Image&)>& accept) {
+  std::mt19937& rng = *random;
+  std::normal_distribution<double> gauss(0.0, 1.0);
   // Observations of the truth, with noise; keep points seen at least twice.
   SimulatedBlock sim;
   Block& block = sim.block;
@@ -125,11 +144,15 @@ SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
     std::vector<Observation> obs;
     for (int j = 0; j < static_cast<int>(truth.images.size()); ++j) {
       Eigen::Vector2d xp;
-      if (!truth.images[j].chain.Project(p.Xbar, &xp) || !Inside(camera, xp)) continue;
+      if (!truth.images[j].chain.Project(p.Xbar, &xp) ||
+          !Inside(truth.cameras[truth.images[j].camera], xp) ||
+          !truth.images[j].chain.InFront(p.Xbar) || (accept && !accept(p, truth.images[j]))) {
+        continue;
+      }
       Observation ob;
       ob.image = j;
-      ob.xp = xp + o.image_sigma_px * Eigen::Vector2d(gauss(rng), gauss(rng));
-      ob.sigma = Eigen::Vector2d::Constant(o.image_sigma_px);
+      ob.xp = xp + o.image_sigma * Eigen::Vector2d(gauss(rng), gauss(rng));
+      ob.sigma = Eigen::Vector2d::Constant(o.image_sigma);
       obs.push_back(ob);
     }
     if (obs.size() < 2) continue;
@@ -155,29 +178,43 @@ SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
   for (int j = 0; j < static_cast<int>(truth.images.size()); ++j) {
     const Image& ti = truth.images[j];
     Image image = ti;
+    // The taking model's centre X0 Y0 Z0 and rotation qw qx qy qz, by name.
+    const models::TakingModel& F = *ti.chain.F().model;
+    const int X0 = F.ParamIndex("X0"), qw = F.ParamIndex("qw");
     std::vector<double>& p = image.chain.mutable_F_params();
     const std::vector<double>& tp = ti.chain.F().params;
-    for (int a = 0; a < 3; ++a) p[a] = tp[a] + o.start_position_sigma_m * gauss(rng);
-    double omega, phi, kappa;
-    models::OmegaPhiKappaFromQuaternion(&tp[3], &omega, &phi, &kappa);
-    omega += o.start_angle_sigma_deg * kDeg * gauss(rng);
-    phi += o.start_angle_sigma_deg * kDeg * gauss(rng);
-    kappa += o.start_angle_sigma_deg * kDeg * gauss(rng);
-    models::QuaternionFromOmegaPhiKappa(omega, phi, kappa, &p[3]);
+    if (X0 >= 0) {
+      for (int a = 0; a < 3; ++a) p[X0 + a] = tp[X0 + a] + o.start_position_sigma_m * gauss(rng);
+    }
+    if (qw >= 0) {
+      double omega, phi, kappa;
+      models::OmegaPhiKappaFromQuaternion(&tp[qw], &omega, &phi, &kappa);
+      omega += o.start_angle_sigma_deg * kDeg * gauss(rng);
+      phi += o.start_angle_sigma_deg * kDeg * gauss(rng);
+      kappa += o.start_angle_sigma_deg * kDeg * gauss(rng);
+      models::QuaternionFromOmegaPhiKappa(omega, phi, kappa, &p[qw]);
+    }
     image.chain.Refresh();
     block.images.push_back(std::move(image));
-    if (o.gnss) {
+    if (o.gnss && X0 >= 0) {
       const char* names[3] = {"X0", "Y0", "Z0"};
       for (int a = 0; a < 3; ++a) {
-        block.param_priors.push_back({j, names[a], tp[a] + o.gnss_sigma_m * gauss(rng), o.gnss_sigma_m});
+        block.param_priors.push_back(
+            {j, names[a], tp[X0 + a] + o.gnss_sigma_m * gauss(rng), o.gnss_sigma_m});
       }
     }
   }
   sim.truth = std::move(truth);
+  return sim;
+}
+
+SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& o) {
+  std::mt19937 rng(o.seed);
+  SimulatedBlock sim = ObserveTruth(FrameBlockTruth(o, &rng), ObservationOptionsOf(o), &rng);
   std::ostringstream d;
   d << "frame block " << o.strips << " strips x " << o.images_per_strip << " images, "
     << o.forward_overlap * 100 << "/" << o.side_overlap * 100 << " % overlap, H = "
-    << o.flying_height_m << " m, c = " << o.c_mm << " mm (" << c_px << " px), sigma = "
+    << o.flying_height_m << " m, c = " << o.c_mm << " mm (" << o.c_mm / o.pixel_mm << " px), sigma = "
     << o.image_sigma_px << " px, seed " << o.seed;
   sim.description = d.str();
   return sim;

@@ -6,6 +6,8 @@
 #define UNIAT_ADJUST_SIMULATE_H_
 
 #include <cstdint>
+#include <functional>
+#include <random>
 #include <string>
 
 #include "adjust/block.h"
@@ -47,6 +49,32 @@ struct SimulatedBlock {
 };
 
 SimulatedBlock SimulateFrameBlock(const FrameBlockOptions& options);
+
+// The parts of a simulation, for blocks built on the frame block's layout
+// (utm-block, two-media) or on their own (cylinder):
+
+// The true cameras, images and points of a frame block (no observations).
+Block FrameBlockTruth(const FrameBlockOptions& options, std::mt19937* random);
+
+// How a truth is observed and its start values perturbed.
+struct ObservationOptions {
+  double image_sigma = 0.5;  // observed units
+  double control_sigma_m = 0.02;
+  bool gnss = true;  // priors on X0 Y0 Z0 of every image (taking models that have them)
+  double gnss_sigma_m = 0.05;
+  double start_position_sigma_m = 3.0;
+  double start_angle_sigma_deg = 0.3;
+  double start_point_sigma_m = 1.0;
+};
+ObservationOptions ObservationOptionsOf(const FrameBlockOptions& options);
+
+// Projects every point of `truth` through every image's chain, keeps those
+// inside the format and points seen at least twice, adds noise, perturbs
+// start values (points; images' X0 Y0 Z0 and qw qx qy qz by name), draws
+// control coordinates and GNSS priors. `accept(point, image)` (may be empty)
+// may refuse an observation the geometry hides (the far side of a cylinder).
+SimulatedBlock ObserveTruth(Block truth, const ObservationOptions& options, std::mt19937* random,
+                            const std::function<bool(const ObjectPoint&, const Image&)>& accept = {});
 
 }  // namespace uniat::adjust
 
