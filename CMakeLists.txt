@@ -31,6 +31,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+include(cmake/uniatInstall.cmake)  # install rules, find_package(uniat), ENABLE_EXPORTS of uniat
+add_subdirectory(plugins)          # example plugins (docs/PLUGINS.md)
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
