@@ -37,6 +37,8 @@ bench: build bench-deps
 	@mkdir -p $(BUILD)/bench
 	$(BUILD)/bench/projection_benchmark --benchmark_out=$(BUILD)/bench/projection.json \
 	  --benchmark_out_format=json
+	$(BUILD)/bench/object_systems_benchmark --benchmark_out=$(BUILD)/bench/object_systems.json \
+	  --benchmark_out_format=json
 	UNIAT=$(UNIAT) BUILD=$(BUILD) scripts/bench-bal.sh
 
 clean:

@@ -2,9 +2,10 @@
 //
 //   uniat project PROJECT --image=ID --points=FILE [--rigorous] [--time]
 //   uniat compare PROJECT [--grid=N] [--json=FILE]
-//   uniat models
+//   uniat models [--plugin=PATH]
 //   uniat adjust PROJECT --out=DIR [solver flags]
-//   uniat simulate frame-block --out=DIR [--seed=N]
+//   uniat simulate frame-block|utm-block|two-media|cylinder --out=DIR [--seed=N]
+//   uniat segments PROJECT [--image=ID] [--evaluation=...] [--json=FILE]
 
 #include <chrono>
 #include <cstdio>
@@ -22,7 +23,9 @@
 #include "adjust/adjustment.h"
 #include "adjust/block.h"
 #include "adjust/compare.h"
+#include "adjust/segments.h"
 #include "adjust/simulate.h"
+#include "adjust/simulate_object_systems.h"
 #include "io/atomic_file.h"
 #include "io/bal.h"
 #include "io/colmap.h"
@@ -30,6 +33,7 @@
 #include "io/project_writer.h"
 #include "io/report.h"
 #include "io/text_table.h"
+#include "models/plugin.h"
 #include "models/registry.h"
 
 DEFINE_string(image, "", "project: id of the image to project into.");
@@ -50,6 +54,8 @@ DEFINE_double(robust_scale, 3.0, "adjust: robust loss scale in units of sigma.")
 DEFINE_double(flag_threshold, 3.0, "adjust: flag observations with |v/sigma| above this.");
 DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covariance).");
 DEFINE_int32(seed, 1, "simulate: random seed.");
+DEFINE_string(evaluation, "",
+              "adjust, segments: table, direct or auto per image (default: the project's, auto).");
 DEFINE_string(input_format, "project", "adjust, convert: project, bal or colmap (a text model folder).");
 DEFINE_string(output_format, "project", "convert: project, bal or colmap.");
 
@@ -65,21 +71,27 @@ constexpr const char* kUsage =
     "  uniat compare PROJECT [--grid=N] [--json=FILE]\n"
     "      universal form (segment tables) against the rigorous chain for every image;\n"
     "      exits 1 if any image exceeds the table tolerance\n"
-    "  uniat models\n"
+    "  uniat models [--plugin=PATH]\n"
     "      the registered models and their parameters\n"
     "  uniat adjust PROJECT --out=DIR [--input_format=project|bal|colmap] [--residual=universal|rigorous]\n"
     "               [--linear_solver=...]\n"
     "               [--preconditioner=...] [--num_iterations=N] [--num_threads=N]\n"
     "               [--robustify=none|huber|cauchy] [--robust_scale=S] [--flag_threshold=T]\n"
+    "               [--evaluation=auto|table|direct]\n"
     "      block adjustment; writes DIR/report.md, report.json, images.txt, points.txt,\n"
     "      residuals.txt\n"
     "  uniat convert INPUT --input_format=project|bal|colmap --output_format=project|bal|colmap\n"
     "                --out=PATH\n"
     "      between uniat projects, BAL problems and COLMAP text models\n"
-    "  uniat simulate frame-block --out=DIR [--seed=N]\n"
-    "      a synthetic block with its truth\n"
+    "  uniat simulate frame-block|utm-block|two-media|cylinder --out=DIR [--seed=N]\n"
+    "      a synthetic block with its truth (data/synthetic/<kind> are seed defaults)\n"
+    "  uniat segments PROJECT [--image=ID] [--evaluation=auto|table|direct] [--json=FILE]\n"
+    "      per image: the segment table (count, sizes, error at unsampled points) and\n"
+    "      whether the adjustment tabulates the chain or evaluates it directly\n"
     "\n"
-    "Flags are gflags: --name=value. docs/FORMATS.md describes the project file.\n";
+    "Flags are gflags: --name=value. docs/FORMATS.md describes the project file.\n"
+    "Every command takes --plugin=PATH (repeatable) and loads each *.so in the\n"
+    "directories of UNIAT_PLUGIN_PATH (colon-separated): docs/PLUGINS.md.\n";
 
 int Fail(const std::string& message) {
   std::cerr << "uniat: " << message << "\n";
@@ -196,6 +208,93 @@ int RunCompare(const std::string& project_path) {
   return bad == 0 ? EXIT_SUCCESS : 1;
 }
 
+// --evaluation overrides the project's "segments": {"evaluation": ...}.
+bool ApplyEvaluationFlag(uniat::adjust::Block* block, std::string* error) {
+  if (FLAGS_evaluation.empty()) return true;
+  if (!uniat::models::ParseEvaluationMode(FLAGS_evaluation, &block->evaluation_mode)) {
+    *error = "--evaluation must be auto, table or direct, not '" + FLAGS_evaluation + "'";
+    return false;
+  }
+  return true;
+}
+
+std::string Vector3Text(const Eigen::Vector3d& v) {
+  std::ostringstream out;
+  out << std::setprecision(3) << v[0] << " × " << v[1] << " × " << v[2];
+  return out.str();
+}
+
+int RunSegments(const std::string& project_path) {
+  uniat::io::Project project = uniat::io::ReadProject(project_path);
+  std::string bad_mode;
+  if (!ApplyEvaluationFlag(&project.block, &bad_mode)) return Fail(bad_mode);
+  uniat::adjust::SegmentsOptions options;
+  options.image_id = FLAGS_image;
+  std::cout << "| image | evaluation | segments | smallest segment | largest segment | KiB | "
+               "max error (build) | max error (unsampled) | tolerance | unit | table ns | chain ns | why |\n"
+               "|---|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|---|\n";
+  std::vector<uniat::adjust::ImageSegments> results;
+  std::string error;
+  const bool found = uniat::adjust::DescribeSegments(
+      project.block, options,
+      [](const uniat::adjust::ImageSegments& s) {
+        std::ostringstream row;
+        row << std::setprecision(3);
+        if (!s.ok()) {
+          row << "| " << s.image_id << " | | | | | | | | | | | | " << s.error << " |";
+        } else {
+          row << "| " << s.image_id << " | "
+              << (s.choice.table ? (s.choice.exact ? "table (exact)" : "table") : "direct") << " | "
+              << s.segments << " | " << (s.segments > 0 ? Vector3Text(s.smallest_segment) : "")
+              << " | " << (s.segments > 0 ? Vector3Text(s.largest_segment) : "") << " | "
+              << s.memory_bytes / 1024.0 << " | " << s.choice.max_error << " | "
+              << s.unsampled.max_error << " | " << s.tolerance << " | " << s.unit << " | "
+              << s.choice.table_ns << " | " << s.choice.direct_ns << " | " << s.choice.reason
+              << " |";
+        }
+        std::cout << row.str() << std::endl;
+      },
+      &results, &error);
+  if (!found) return Fail("segments: " + error + " in " + project_path);
+  int bad = 0, tables = 0, segments = 0;
+  nlohmann::json json = nlohmann::json::array();
+  for (const auto& s : results) {
+    const bool within = s.ok() && (!s.choice.table || s.unsampled.max_error <= s.tolerance);
+    if (!within) ++bad;
+    if (s.choice.table) ++tables;
+    segments += s.segments;
+    json.push_back({{"image", s.image_id},
+                    {"evaluation", s.choice.table ? "table" : "direct"},
+                    {"exact", s.choice.exact},
+                    {"reason", s.choice.reason},
+                    {"segments", s.segments},
+                    {"smallest_segment", {s.smallest_segment[0], s.smallest_segment[1], s.smallest_segment[2]}},
+                    {"largest_segment", {s.largest_segment[0], s.largest_segment[1], s.largest_segment[2]}},
+                    {"memory_bytes", s.memory_bytes},
+                    {"met_tolerance", s.choice.met_tolerance},
+                    {"build_max_error", s.choice.max_error},
+                    {"unsampled_max_error", s.unsampled.max_error},
+                    {"unsampled_rms_error", s.unsampled.rms_error},
+                    {"unsampled_points", s.unsampled.count},
+                    {"build_seconds", s.choice.build_seconds},
+                    {"table_ns", s.choice.table_ns},
+                    {"chain_ns", s.choice.direct_ns},
+                    {"tolerance", s.tolerance},
+                    {"unit", s.unit},
+                    {"error", s.error}});
+  }
+  std::cout << "\n" << results.size() << " image(s): " << tables << " tabulated, "
+            << results.size() - tables << " evaluated directly; " << segments
+            << " segment(s) in the candidate tables; "
+            << (bad == 0 ? "every table within tolerance" : std::to_string(bad) + " image(s) not ok")
+            << "\n";
+  if (!FLAGS_json.empty()) {
+    uniat::io::WriteFileAtomically(FLAGS_json,
+                                   nlohmann::json{{"images", json}, {"ok", bad == 0}}.dump(1) + "\n");
+  }
+  return bad == 0 ? EXIT_SUCCESS : 1;
+}
+
 bool IsSet(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag).is_default; }
 
 uniat::io::Project ReadInput(const std::string& path) {
@@ -244,6 +343,7 @@ int RunAdjust(const std::string& project_path) {
   if (IsSet("flag_threshold")) options.flag_threshold = FLAGS_flag_threshold;
   if (IsSet("covariance")) options.compute_covariance = FLAGS_covariance;
   std::string error;
+  if (!ApplyEvaluationFlag(&project.block, &error)) return Fail("adjust: " + error);
   if (!options.Check(&error)) return Fail("adjust: " + error);
   std::cout << "uniat adjust: " << project.block.images.size() << " images, "
             << project.block.points.size() << " points, " << project.block.observations.size()
@@ -266,12 +366,31 @@ int RunAdjust(const std::string& project_path) {
   return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
 }
 
+constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder";
+
 int RunSimulate(const std::string& kind) {
   if (FLAGS_out.empty()) return Fail("simulate: --out=DIR is required");
-  if (kind != "frame-block") return Fail("simulate: unknown block '" + kind + "' (frame-block)");
-  uniat::adjust::FrameBlockOptions options;
-  options.seed = static_cast<uint32_t>(FLAGS_seed);
-  const uniat::adjust::SimulatedBlock sim = uniat::adjust::SimulateFrameBlock(options);
+  uniat::adjust::SimulatedBlock sim;
+  const uint32_t seed = static_cast<uint32_t>(FLAGS_seed);
+  if (kind == "frame-block") {
+    uniat::adjust::FrameBlockOptions options;
+    options.seed = seed;
+    sim = uniat::adjust::SimulateFrameBlock(options);
+  } else if (kind == "utm-block") {
+    uniat::adjust::UtmBlockOptions options;
+    if (IsSet("seed")) options.frame.seed = seed;
+    sim = uniat::adjust::SimulateUtmBlock(options);
+  } else if (kind == "two-media") {
+    uniat::adjust::TwoMediaBlockOptions options;
+    if (IsSet("seed")) options.frame.seed = seed;
+    sim = uniat::adjust::SimulateTwoMediaBlock(options);
+  } else if (kind == "cylinder") {
+    uniat::adjust::CylinderBlockOptions options;
+    if (IsSet("seed")) options.seed = seed;
+    sim = uniat::adjust::SimulateCylinderBlock(options);
+  } else {
+    return Fail("simulate: unknown block '" + kind + "' (" + kSimulateKinds + ")");
+  }
   uniat::io::WriteProject(FLAGS_out, sim.block, sim.description);
   uniat::io::WriteTruth(FLAGS_out, sim.truth);
   std::cout << sim.description << ": " << sim.block.images.size() << " images, "
@@ -296,12 +415,56 @@ int RunModels() {
   return EXIT_SUCCESS;
 }
 
+// Sensor-model plugins (docs/PLUGINS.md): --plugin=PATH or --plugin PATH,
+// for any command and repeatable, taken out of argv before gflags (which
+// keeps only a flag's last value); loaded after the libraries in
+// UNIAT_PLUGIN_PATH, into the registry, before the command runs.
+std::vector<std::string> TakePluginFlags(int* argc, char** argv) {
+  std::vector<std::string> paths;
+  int kept = 1;
+  for (int i = 1; i < *argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") {
+      while (i < *argc) argv[kept++] = argv[i++];
+      break;
+    }
+    if (arg.rfind("--plugin=", 0) == 0) {
+      paths.push_back(arg.substr(9));
+    } else if (arg.rfind("-plugin=", 0) == 0) {
+      paths.push_back(arg.substr(8));
+    } else if (arg == "--plugin" || arg == "-plugin") {
+      paths.push_back(i + 1 < *argc ? argv[++i] : "");
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  *argc = kept;
+  argv[kept] = nullptr;
+  return paths;
+}
+
+bool LoadPlugins(const std::vector<std::string>& paths, std::string* error) {
+  uniat::models::ModelRegistry& registry = uniat::models::DefaultRegistry();
+  const char* dirs = std::getenv("UNIAT_PLUGIN_PATH");
+  if (dirs != nullptr && !uniat::models::LoadPluginDirectories(dirs, &registry, error)) return false;
+  for (const std::string& path : paths) {
+    if (path.empty()) {
+      *error = "--plugin needs a PATH (--plugin=PATH)";
+      return false;
+    }
+    if (!uniat::models::LoadPlugin(path, &registry, error)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   gflags::SetUsageMessage(kUsage);
+  const std::vector<std::string> plugin_paths = TakePluginFlags(&argc, argv);
   gflags::ParseCommandLineFlags(&argc, &argv, /*remove_flags=*/true);
   google::InitGoogleLogging(argv[0]);
+  if (std::string plugin_error; !LoadPlugins(plugin_paths, &plugin_error)) return Fail(plugin_error);
   if (argc < 2) {
     std::cerr << kUsage;
     return EXIT_FAILURE;
@@ -314,18 +477,19 @@ int main(int argc, char** argv) {
       return EXIT_SUCCESS;
     }
     if (command != "project" && command != "compare" && command != "adjust" &&
-        command != "simulate" && command != "convert") {
+        command != "simulate" && command != "convert" && command != "segments") {
       return Fail("unknown command '" + command +
-                  "' (project, compare, adjust, simulate, convert, models)");
+                  "' (project, compare, adjust, simulate, convert, segments, models)");
     }
     if (argc != 3) {
-      return Fail(command + (command == "simulate" ? ": expected exactly one block kind (frame-block)"
+      return Fail(command + (command == "simulate" ? ": expected exactly one block kind (" + std::string(kSimulateKinds) + ")"
                                                    : ": expected exactly one PROJECT file"));
     }
     if (command == "project") return RunProject(argv[2]);
     if (command == "adjust") return RunAdjust(argv[2]);
     if (command == "simulate") return RunSimulate(argv[2]);
     if (command == "convert") return RunConvert(argv[2]);
+    if (command == "segments") return RunSegments(argv[2]);
     return RunCompare(argv[2]);
   } catch (const std::exception& e) {
     return Fail(e.what());

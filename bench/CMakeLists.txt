@@ -6,3 +6,9 @@
 
 add_executable(projection_benchmark projection_benchmark.cc)
 target_link_libraries(projection_benchmark PRIVATE uniat_adjust benchmark::benchmark)
+
+# object_systems_benchmark: frame ∘ {UTM, curvature-refraction, two-media,
+# cylinder}: rigorous chain vs the chosen evaluation vs a table, and the
+# adjustment of each synthetic block with the universal vs rigorous residual.
+add_executable(object_systems_benchmark object_systems_benchmark.cc)
+target_link_libraries(object_systems_benchmark PRIVATE uniat_adjust benchmark::benchmark)

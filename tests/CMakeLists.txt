@@ -28,16 +28,23 @@ endfunction()
 # --- models
 uniat_add_test(models rotation_test)
 uniat_add_test(models frame_model_test)
+uniat_add_test(models pushbroom_model_test)
 uniat_add_test(models identity_transform_test)
 uniat_add_test(models helmert_transform_test)
 uniat_add_test(models curvature_refraction_transform_test)
+uniat_add_test(models map_projection_transform_test)
+uniat_add_test(models two_media_transform_test)
+uniat_add_test(models cylinder_transform_test)
 uniat_add_test(models affine_correction_test)
 uniat_add_test(models brown_correction_test)
 uniat_add_test(models generated_model_test)
 uniat_add_test(models chain_test)
 uniat_add_test(models taylor_form_test)
 uniat_add_test(models segment_table_test)
+uniat_add_test(models evaluation_choice_test)
 uniat_add_test(models registry_test)
+uniat_add_test(models plugin_test)  # its libraries and settings: plugins/CMakeLists.txt
+uniat_add_test(models rpc_model_test)
 
 # --- io
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
@@ -51,14 +58,20 @@ endforeach()
 # checkout (never copied here); the tests skip where that folder is absent.
 target_compile_definitions(io_bal_test PRIVATE
   UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# RPC files: real ones from ../shared/data/rpc (skipped where absent),
+# synthetic and malformed ones in tests/data/rpc.
+uniat_add_test(io rpc_file_test)
+target_compile_definitions(io_rpc_file_test PRIVATE
+  UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
-foreach(name block_test compare_test universal_residual_test adjustment_test
-             parameter_space_test simulate_test)
+foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
+             parameter_space_test simulate_test simulate_object_systems_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+uniat_add_test(adjust simulate_convergent_test)
 
 # --- cli
 # The real `uniat` binary through CTest. uniat_cli_test(<name> CHECKS <check>=<value>...
@@ -111,6 +124,35 @@ uniat_cli_test(compare_two_projects
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
          "STDERR_REGEX_1=^uniat: compare: expected exactly one PROJECT file"
   ARGS compare "${UNIAT_CLI_DEMO}" "${UNIAT_CLI_DEMO}")
+
+# `uniat segments`: the frame block (cartesian) is one exact segment per
+# image; the demo block's curvature + refraction is a closed form cheaper
+# than a table: evaluated directly unless a table is asked for.
+set(UNIAT_CLI_BLOCK "${PROJECT_SOURCE_DIR}/data/synthetic/frame-block/project.json")
+uniat_cli_test(segments_frame_block
+  CHECKS EXPECT_EXIT=0
+         "STDOUT_REGEX_1=^\\| image \\| evaluation \\| segments \\|"
+         "STDOUT_REGEX_2=\\| 101 \\| table \\(exact\\) \\| 1 \\|"
+         "STDOUT_REGEX_3=24 image\\(s\\): 24 tabulated, 0 evaluated directly; 24 segment\\(s\\)"
+         "REMOVE=${UNIAT_CLI_OUT}/segments.json"
+         "JSON_FILE=${UNIAT_CLI_OUT}/segments.json" JSON_IMAGES=24 JSON_OK=ON
+  ARGS segments "${UNIAT_CLI_BLOCK}" "--json=${UNIAT_CLI_OUT}/segments.json")
+uniat_cli_test(segments_demo_table_requested
+  CHECKS EXPECT_EXIT=0
+         "STDOUT_REGEX_1=\\| 101 \\| table \\| [0-9]+ \\| [0-9.e+]+ × [0-9.e+]+ × 250 \\|"
+         "STDOUT_REGEX_2=1 image\\(s\\): 1 tabulated, 0 evaluated directly; every table within tolerance"
+  ARGS segments "${UNIAT_CLI_DEMO}" --image=101 --evaluation=table)
+uniat_cli_test(segments_demo_direct
+  CHECKS EXPECT_EXIT=0
+         "STDOUT_REGEX_1=\\| 101 \\| direct \\| 0 \\|"
+  ARGS segments "${UNIAT_CLI_DEMO}" --image=101 --evaluation=direct)
+uniat_cli_test(segments_unknown_image
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON "STDERR_REGEX_1=^uniat: segments: no image 'X' in "
+  ARGS segments "${UNIAT_CLI_DEMO}" --image=X)
+uniat_cli_test(segments_bad_evaluation
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: --evaluation must be auto, table or direct, not 'fast'"
+  ARGS segments "${UNIAT_CLI_DEMO}" --evaluation=fast)
 
 # `uniat project`: one line "id x y" per point, in the file's order. The
 # universal values are within the table tolerance (1e-3 px) of the rigorous
@@ -366,3 +408,6 @@ uniat_cli_files_test(adjust_image_without_observations
          "STDERR_REGEX_1=^uniat: [^\n]*/bad_image_without_observations/(project\\.json|images\\.txt):[0-9]+: image '999' has no observations\n$"
   ARGS adjust "${UNIAT_CLI_OUT}/bad_image_without_observations/project.json"
        "--out=${UNIAT_CLI_OUT}/keep_image_without_observations")
+
+# --- plugins (docs/PLUGINS.md): test libraries, the fisheye block, the walkthrough
+add_subdirectory(plugins)

@@ -5,9 +5,14 @@
 #include "models/affine_correction.h"
 #include "models/brown_correction.h"
 #include "models/curvature_refraction_transform.h"
+#include "models/cylinder_transform.h"
 #include "models/frame_model.h"
+#include "models/pushbroom_model.h"
 #include "models/helmert_transform.h"
 #include "models/identity_transform.h"
+#include "models/map_projection_transform.h"
+#include "models/rpc_model.h"
+#include "models/two_media_transform.h"
 
 namespace uniat::models {
 namespace {
@@ -77,8 +82,21 @@ void RegisterBuiltinModels(ModelRegistry* registry) {
   ok = ok && registry->AddTransform("helmert", MakeHelmertTransform, &error);
   ok = ok && registry->AddTransform("curvature-refraction", MakeCurvatureRefractionTransform,
                                     &error);
+  ok = ok && registry->AddTransform("two-media", MakeTwoMediaTransform, &error);
+  ok = ok && registry->AddTransform("two-media-interface", MakeTwoMediaInterfaceTransform, &error);
+  ok = ok && registry->AddTransform("two-media-one-step", MakeTwoMediaOneStepTransform, &error);
+  ok = ok && registry->AddTransform("cylinder", MakeCylinderTransform, &error);
+  ok = ok && registry->AddTransform("utm", MakeUtmTransform, &error);
+  ok = ok && registry->AddTransform("transverse-mercator", MakeTransverseMercatorTransform,
+                                    &error);
+  ok = ok && registry->AddTransform("geodetic", MakeGeodeticTransform, &error);
+  ok = ok && registry->AddTransform("geocentric", MakeGeocentricTransform, &error);
   ok = ok && registry->AddTakingModel(
                  "frame", [] { return std::make_unique<FrameModel>(); }, &error);
+  ok = ok && registry->AddTakingModel(
+                 "pushbroom", [] { return std::make_unique<PushbroomModel>(); }, &error);
+  ok = ok && registry->AddTakingModel("rpc", MakeRpcModel, &error);
+  ok = ok && registry->AddTakingModel("rpc-affine", MakeRpcAffineModel, &error);
   ok = ok && registry->AddCorrection(
                  "affine", [] { return std::make_unique<AffineCorrection>(); }, &error);
   ok = ok && registry->AddCorrection("brown", MakeBrownCorrection, &error);

@@ -42,7 +42,9 @@ class ModelRegistry {
   std::map<std::string, CorrectionFactory> corrections_;
 };
 
-// identity, helmert, curvature-refraction (U); frame (F); affine, brown (G).
+// U: identity, helmert, curvature-refraction, two-media (and -interface,
+// -one-step), cylinder, utm, transverse-mercator, geodetic, geocentric;
+// F: frame, pushbroom, rpc, rpc-affine; G: affine, brown.
 void RegisterBuiltinModels(ModelRegistry* registry);
 
 // A registry holding the built-ins, made on first use.

@@ -18,17 +18,31 @@ bool Contains(const std::vector<std::string>& v, const std::string& s) {
 TEST(ModelRegistry, BuiltinsArePresent) {
   const ModelRegistry& r = DefaultRegistry();
   EXPECT_EQ(r.TransformNames(),
-            (std::vector<std::string>{"curvature-refraction", "helmert", "identity"}));
-  EXPECT_EQ(r.TakingModelNames(), (std::vector<std::string>{"frame"}));
+            (std::vector<std::string>{"curvature-refraction", "cylinder", "geocentric", "geodetic",
+                                      "helmert", "identity", "transverse-mercator", "two-media",
+                                      "two-media-interface", "two-media-one-step", "utm"}));
+  EXPECT_EQ(r.TakingModelNames(),
+            (std::vector<std::string>{"frame", "pushbroom", "rpc", "rpc-affine"}));
   EXPECT_EQ(r.CorrectionNames(), (std::vector<std::string>{"affine", "brown"}));
   // Each makes a model of its name with the documented parameter count.
   const std::vector<std::pair<std::string, int>> transforms = {
-      {"identity", 0}, {"helmert", 7}, {"curvature-refraction", 4}};
+      {"identity", 0},       {"helmert", 7},   {"curvature-refraction", 4},
+      {"two-media", 3},      {"two-media-interface", 3}, {"two-media-one-step", 3},
+      {"cylinder", 7},       {"utm", 5},       {"transverse-mercator", 8},
+      {"geodetic", 3},       {"geocentric", 3}};
   for (const auto& [name, n] : transforms) {
     const auto U = r.MakeTransform(name);
     ASSERT_NE(U, nullptr) << name;
     EXPECT_EQ(U->name(), name);
     EXPECT_EQ(U->num_params(), n) << name;
+  }
+  const std::vector<std::pair<std::string, int>> taking = {
+      {"frame", 10}, {"pushbroom", 26}, {"rpc", 96}, {"rpc-affine", 96}};
+  for (const auto& [name, n] : taking) {
+    const auto F = r.MakeTakingModel(name);
+    ASSERT_NE(F, nullptr) << name;
+    EXPECT_EQ(F->name(), name);
+    EXPECT_EQ(F->num_params(), n) << name;
   }
   const auto F = r.MakeTakingModel("frame");
   ASSERT_NE(F, nullptr);
@@ -49,9 +63,9 @@ TEST(ModelRegistry, BuiltinsArePresent) {
 
 TEST(ModelRegistry, UnknownNamesGiveNull) {
   const ModelRegistry& r = DefaultRegistry();
-  EXPECT_EQ(r.MakeTransform("utm"), nullptr);
+  EXPECT_EQ(r.MakeTransform("mercator"), nullptr);
   EXPECT_EQ(r.MakeTransform("Helmert"), nullptr);  // names are case-sensitive
-  EXPECT_EQ(r.MakeTakingModel("pushbroom"), nullptr);
+  EXPECT_EQ(r.MakeTakingModel("panoramic"), nullptr);
   EXPECT_EQ(r.MakeCorrection(""), nullptr);
   // A name of another kind is unknown to this kind.
   EXPECT_EQ(r.MakeTakingModel("helmert"), nullptr);
