@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 namespace uniat::adjust {
 namespace {
 
@@ -81,6 +83,53 @@ std::vector<ImageComparison> CompareUniversalRigorous(
     if (progress) progress(out.back());
   }
   return out;
+}
+
+ObjectSystemDifference CompareObjectSystems(
+    const Block& block, const std::vector<models::Stage<models::ObjectTransform>>& reference) {
+  ObjectSystemDifference d;
+  std::vector<int> first_image(block.points.size(), -1);
+  for (const Observation& o : block.observations) {
+    if (first_image[o.point] < 0) first_image[o.point] = o.image;
+  }
+  std::vector<Eigen::Vector3d> x, x_ref;
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    const int j = first_image[i] >= 0 ? first_image[i] : (block.images.empty() ? -1 : 0);
+    if (j < 0) continue;
+    Eigen::Vector3d a, b;
+    if (!block.images[j].chain.ApplyU(block.points[i].Xbar, &a)) continue;
+    if (!models::CentreToCartesian(reference, block.points[i].Xbar, &b)) continue;
+    x.push_back(a);
+    x_ref.push_back(b);
+  }
+  d.points = static_cast<int>(x.size());
+  if (d.points < 4) {
+    d.error = "fewer than 4 points to compare the object systems at";
+    return d;
+  }
+  Eigen::Matrix3Xd A(3, d.points), B(3, d.points);
+  for (int k = 0; k < d.points; ++k) {
+    A.col(k) = x[k];
+    B.col(k) = x_ref[k];
+  }
+  // Centre first: Umeyama on coordinates of ~1e6 m would lose digits.
+  const Eigen::Vector3d ca = A.rowwise().mean(), cb = B.rowwise().mean();
+  const Eigen::Matrix3Xd A0 = A.colwise() - ca, B0 = B.colwise() - cb;
+  const Eigen::Matrix4d T = Eigen::umeyama(A0, B0, true);
+  const Eigen::Matrix3d sR = T.topLeftCorner<3, 3>();
+  d.scale = std::cbrt(sR.determinant());
+  double h2 = 0.0, v2 = 0.0;
+  for (int k = 0; k < d.points; ++k) {
+    const Eigen::Vector3d e = sR * A0.col(k) + T.topRightCorner<3, 1>() - B0.col(k);
+    const double h = e.head<2>().norm(), v = std::abs(e[2]);
+    h2 += h * h;
+    v2 += v * v;
+    d.max_horizontal = std::max(d.max_horizontal, h);
+    d.max_vertical = std::max(d.max_vertical, v);
+  }
+  d.rms_horizontal = std::sqrt(h2 / d.points);
+  d.rms_vertical = std::sqrt(v2 / d.points);
+  return d;
 }
 
 }  // namespace uniat::adjust

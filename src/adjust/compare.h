@@ -38,6 +38,22 @@ std::vector<ImageComparison> CompareUniversalRigorous(
     const Block& block, const CompareOptions& options,
     const std::function<void(const ImageComparison&)>& progress);
 
+// How far the block's object system U differs from a reference one (the
+// rigorous map projection of the grid the coordinates are in): at every
+// object point, x = U(X̄) (viewpoint-dependent U at the first image that
+// observes the point) against x_ref = U_ref(X̄), after the similarity
+// transform that fits them best (a datum: control absorbs it). Horizontal
+// and vertical are the reference system's axes 1-2 and 3.
+struct ObjectSystemDifference {
+  int points = 0;
+  double rms_horizontal = 0.0, max_horizontal = 0.0;  // object units (m)
+  double rms_vertical = 0.0, max_vertical = 0.0;
+  double scale = 1.0;  // of the fitted similarity
+  std::string error;   // why it could not be computed
+};
+ObjectSystemDifference CompareObjectSystems(
+    const Block& block, const std::vector<models::Stage<models::ObjectTransform>>& reference);
+
 }  // namespace uniat::adjust
 
 #endif  // UNIAT_ADJUST_COMPARE_H_

@@ -229,14 +229,15 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
 std::vector<models::Stage<models::ObjectTransform>> ReadObjectSystem(
     const JsonDocument& doc, const json& root, const models::ModelRegistry& registry,
     AngleUnit unit, std::vector<adjust::ParamFreedom>* freedom,
-    std::vector<std::vector<bool>>* given_out, std::vector<std::string>* pointers) {
+    std::vector<std::vector<bool>>* given_out, std::vector<std::string>* pointers,
+    const std::string& key = "object_system") {
   std::vector<models::Stage<models::ObjectTransform>> U;
-  if (!root.contains("object_system")) return U;
-  json list = root["object_system"];
-  std::string base = "/object_system";
+  if (!root.contains(key)) return U;
+  json list = root[key];
+  std::string base = "/" + key;
   const bool single = list.is_object();
   if (single) list = json::array({list});
-  if (!list.is_array()) doc.Fail(base, "\"object_system\" must be a transform or a list of them");
+  if (!list.is_array()) doc.Fail(base, "\"" + key + "\" must be a transform or a list of them");
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string ptr = single ? base : base + "/" + std::to_string(i);
     if (!list[i].is_object()) doc.Fail(ptr, "a transform must be an object");
@@ -361,7 +362,8 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     doc.Fail("/uniat_project", "unsupported project version (this uniat reads version 1)");
   }
   CheckKeys(doc, root, "",
-            {"uniat_project", "description", "angle_unit", "object_system", "height_range", "segments",
+            {"uniat_project", "description", "angle_unit", "object_system",
+             "reference_object_system", "height_range", "segments",
              "cameras", "images", "points", "observations", "control", "gnss", "attitude", "adjustment"},
             "project");
   if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
@@ -376,8 +378,27 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   std::vector<std::string> U_pointers;
   auto U = ReadObjectSystem(doc, root, registry, unit, &block.object_system_freedom, &U_given,
                             &U_pointers);
-  // Object points first: block-dependent defaults of U (a tangent point at
-  // the block centre) come from their centre.
+  // A reference object system (optional): the map grid the coordinates are
+  // in, for U's defaults (the latitude) and the report's comparison.
+  if (root.contains("reference_object_system")) {
+    std::vector<adjust::ParamFreedom> ignored_freedom;
+    std::vector<std::vector<bool>> ignored_given;
+    std::vector<std::string> ref_pointers;
+    project.reference_object_system =
+        ReadObjectSystem(doc, root, registry, unit, &ignored_freedom, &ignored_given, &ref_pointers,
+                         "reference_object_system");
+    for (const auto& stage : project.reference_object_system) {
+      std::string why;
+      if (stage.model->uses_eye()) {
+        doc.Fail("/reference_object_system",
+                 "a reference object system must not depend on the viewpoint ('" +
+                     stage.model->name() + "')");
+      }
+      if (!stage.model->CheckParams(stage.params.data(), &why)) {
+        doc.Fail("/reference_object_system", why);
+      }
+    }
+  }
   std::string point_file;
   std::vector<int> point_lines;
   if (root.contains("points")) {
@@ -386,15 +407,48 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     point_file = Resolve(path, pts.get<std::string>());
     block.points = ReadPointTable(point_file, &point_lines);
   }
+  if (!root.contains("cameras") || !root["cameras"].is_array() || root["cameras"].empty()) {
+    doc.Fail(root.contains("cameras") ? "/cameras" : "", "\"cameras\" must be a non-empty list");
+  }
+  std::map<std::string, CameraSpec> cameras;
+  for (size_t i = 0; i < root["cameras"].size(); ++i) {
+    const std::string ptr = "/cameras/" + std::to_string(i);
+    CameraSpec spec = ReadCamera(doc, root["cameras"][i], ptr, registry, unit);
+    if (cameras.count(spec.camera.id)) {
+      doc.Fail(ptr + "/id", "duplicate camera id '" + spec.camera.id + "'");
+    }
+    block.cameras.push_back(spec.camera);
+    cameras.emplace(spec.camera.id, std::move(spec));
+  }
+
+  // Block-dependent defaults of U (a tangent point at the block centre, a
+  // radius at its latitude, a refraction constant for its flying height).
+  const std::vector<ImageSpec> image_specs = ReadImageSpecs(doc, root, cameras, unit);
+  models::BlockSummary summary;
   if (!block.points.empty()) {
     Eigen::Vector3d lo = block.points[0].Xbar, hi = lo;
     for (const auto& p : block.points) {
       lo = lo.cwiseMin(p.Xbar);
       hi = hi.cwiseMax(p.Xbar);
     }
-    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    summary.Xbar_centre = 0.5 * (lo + hi);
+    double sum = 0.0;
+    int n = 0;
+    for (const ImageSpec& s : image_specs) {
+      auto z = s.given.find("Z0");
+      if (z != s.given.end()) {
+        sum += z->second;
+        ++n;
+      }
+    }
+    if (n > 0) summary.mean_centre_height = sum / n;
+    double lon, h;
+    if (!project.reference_object_system.empty()) {
+      const auto& ref = project.reference_object_system[0];
+      ref.model->ToGeodetic(ref.params.data(), summary.Xbar_centre, &summary.latitude_rad, &lon, &h);
+    }
     for (size_t i = 0; i < U.size(); ++i) {
-      U[i].model->SetBlockDefaults(centre, U_given[i], U[i].params.data());
+      U[i].model->SetBlockDefaults(summary, U_given[i], U[i].params.data());
     }
   }
   for (size_t i = 0; i < U.size(); ++i) {
@@ -425,19 +479,6 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     }
   }
 
-  if (!root.contains("cameras") || !root["cameras"].is_array() || root["cameras"].empty()) {
-    doc.Fail(root.contains("cameras") ? "/cameras" : "", "\"cameras\" must be a non-empty list");
-  }
-  std::map<std::string, CameraSpec> cameras;
-  for (size_t i = 0; i < root["cameras"].size(); ++i) {
-    const std::string ptr = "/cameras/" + std::to_string(i);
-    CameraSpec spec = ReadCamera(doc, root["cameras"][i], ptr, registry, unit);
-    if (cameras.count(spec.camera.id)) {
-      doc.Fail(ptr + "/id", "duplicate camera id '" + spec.camera.id + "'");
-    }
-    block.cameras.push_back(spec.camera);
-    cameras.emplace(spec.camera.id, std::move(spec));
-  }
 
   struct ImageSource {
     std::string ptr, file;
@@ -445,7 +486,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   };
   std::vector<ImageSource> image_sources;
   std::set<std::string> image_ids;
-  for (const ImageSpec& s : ReadImageSpecs(doc, root, cameras, unit)) {
+  for (const ImageSpec& s : image_specs) {
     image_sources.push_back({s.ptr, s.file, s.line});
     auto fail = [&](const std::string& message) {
       if (!s.file.empty()) throw ReadError(s.file, s.line, message);

@@ -37,6 +37,10 @@ struct Project {
   std::string path;  // the project file
   AngleUnit angle_unit = AngleUnit::kDeg;
   adjust::Block block;
+  // "reference_object_system": the map grid the coordinates are given in
+  // (optional): U's defaults take the latitude from it, and the report says
+  // how far the block's object system differs from it.
+  std::vector<models::Stage<models::ObjectTransform>> reference_object_system;
   // The "adjustment" settings of the file (command-line flags override them).
   adjust::AdjustOptions adjust_options;
   // The files the project was read from (outputs never overwrite them).

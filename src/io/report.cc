@@ -6,7 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "adjust/compare.h"
 #include "io/atomic_file.h"
+#include "models/chain.h"
 #include "models/rotation.h"
 
 namespace uniat::io {
@@ -21,6 +23,19 @@ std::string EvaluationText(const adjust::AdjustResult& r, size_t j) {
   if (!c.table) return "direct";
   if (c.exact) return "table (exact)";
   return "table, " + std::to_string(r.segments[j]) + (r.segments[j] == 1 ? " segment" : " segments");
+}
+
+std::string ObjectSystemText(const std::vector<models::Stage<models::ObjectTransform>>& U) {
+  if (U.empty()) return "cartesian (identity)";
+  std::string out;
+  for (size_t i = 0; i < U.size(); ++i) out += (i ? " ∘ " : "") + U[U.size() - 1 - i].model->name();
+  return out;
+}
+
+const std::vector<models::Stage<models::ObjectTransform>>& BlockObjectSystem(
+    const adjust::Block& block) {
+  static const std::vector<models::Stage<models::ObjectTransform>> kNone;
+  return block.images.empty() ? kNone : block.images[0].chain.U();
 }
 
 std::string AngleName(AngleUnit unit) {
@@ -45,6 +60,21 @@ const char* KindName(adjust::PointKind kind) {
 }
 
 }  // namespace
+
+// How far the block's object system is from the reference (null without one).
+nlohmann::json ReferenceJson(const Project& project) {
+  if (project.reference_object_system.empty()) return nullptr;
+  const adjust::ObjectSystemDifference d =
+      adjust::CompareObjectSystems(project.block, project.reference_object_system);
+  return {{"reference", ObjectSystemText(project.reference_object_system)},
+          {"points", d.points},
+          {"rms_horizontal", d.rms_horizontal},
+          {"max_horizontal", d.max_horizontal},
+          {"rms_vertical", d.rms_vertical},
+          {"max_vertical", d.max_vertical},
+          {"scale", d.scale},
+          {"error", d.error}};
+}
 
 nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
                           const adjust::AdjustResult& r) {
@@ -109,6 +139,8 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"flagged", flagged},
       {"flag_threshold", options.flag_threshold},
       {"covariance", r.covariance_message},
+      {"object_system", ObjectSystemText(BlockObjectSystem(block))},
+      {"reference_object_system", ReferenceJson(project)},
       {"table_builds", r.table_builds},
       {"table_refreshes", r.table_refreshes},
       {"solver",
@@ -145,6 +177,27 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
      << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
   md << "| time | " << r.seconds << " s |\n";
   md << "| precision | " << r.covariance_message << " |\n\n";
+  md << "## Object system\n\n" << ObjectSystemText(BlockObjectSystem(block));
+  if (!BlockObjectSystem(block).empty()) {
+    md << " (adjusted parameters under \"Camera and object-system parameters\")";
+  }
+  md << ".\n\n";
+  if (!project.reference_object_system.empty()) {
+    const adjust::ObjectSystemDifference d =
+        adjust::CompareObjectSystems(block, project.reference_object_system);
+    if (!d.error.empty()) {
+      md << "Against the reference " << ObjectSystemText(project.reference_object_system) << ": "
+         << d.error << ".\n\n";
+    } else {
+      md << "Against the reference " << ObjectSystemText(project.reference_object_system)
+         << " at the " << d.points
+         << " object points, after the best-fitting similarity transform (scale " << std::setprecision(8)
+         << d.scale << std::setprecision(4) << "): horizontal RMS " << d.rms_horizontal
+         << " m, max " << d.max_horizontal << " m; vertical RMS " << d.rms_vertical << " m, max "
+         << d.max_vertical << " m — what this object system gets wrong that control cannot "
+         << "absorb.\n\n";
+    }
+  }
   if (!project.warnings.empty()) {
     md << "## Warnings from reading the input\n\n";
     for (const std::string& w : project.warnings) md << "- " << w << "\n";

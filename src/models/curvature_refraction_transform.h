@@ -45,7 +45,23 @@ struct CurvatureRefractionKernel {
   }
 };
 
+// With the block's defaults (ObjectTransform::SetBlockDefaults): the
+// tangent point at the block centre, R the Gaussian radius of curvature at
+// its latitude (known when the project names a reference map grid), and
+// k = −K(H, h) of the ARDC standard atmosphere (Bertram; Manual of
+// Photogrammetry), H the mean height of the projection centres, h the
+// centre's height, both above sea level:
+//   K = [2410·H/(H² − 6H + 250) − 2410·h²/((h² − 6h + 250)·H)]·1e-6  (H, h in km).
+// The sign: refraction displaces image points radially outward by
+// K·(r + r³/c²), so the point in x on the straight ray lies ABOVE the true
+// one by K·|Z − Z0|·(1 + tan²θ); the formula as written adds
+// (1 + tan²θ)·(Z − Z0)·k with Z − Z0 < 0, hence k = −K.
 std::unique_ptr<ObjectTransform> MakeCurvatureRefractionTransform();
+
+// K of the ARDC standard atmosphere (1) for a camera at camera_height_m over
+// terrain at terrain_height_m (both above sea level); NaN unless the camera
+// is above the terrain and above sea level.
+double StandardAtmosphereRefractionK(double camera_height_m, double terrain_height_m);
 
 }  // namespace uniat::models
 

@@ -112,6 +112,7 @@ class MapProjectionTransform final : public ObjectTransform {
   bool Inverse(const double* params, const double* eye, const Eigen::Vector3d& x,
                Eigen::Vector3d* Xbar) const override;
   // Sets lat0, lon0, h0 (those not given) to the geodetic position of X̄_centre.
+  using ObjectTransform::SetBlockDefaults;
   void SetBlockDefaults(const Eigen::Vector3d& Xbar_centre, const std::vector<bool>& given,
                         double* params) const override;
 
@@ -120,7 +121,7 @@ class MapProjectionTransform final : public ObjectTransform {
   // The geodetic position (rad, rad, m) of an object point X̄ (does not
   // depend on the tangent point). False outside the domain.
   bool ToGeodetic(const double* params, const Eigen::Vector3d& Xbar, double* lat_rad,
-                  double* lon_rad, double* h_m) const;
+                  double* lon_rad, double* h_m) const override;
 
  private:
   MapProjectionKind kind_;

@@ -21,6 +21,7 @@
 #define UNIAT_MODELS_MODEL_H_
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,14 @@ struct TransformDerivatives {
   Eigen::Matrix3d U_eye = Eigen::Matrix3d::Zero();  // ∂x/∂eye (zero unless uses_eye())
 };
 
+// What the project reader knows of a block when it sets block-dependent
+// defaults (ObjectTransform::SetBlockDefaults). NaN where unknown.
+struct BlockSummary {
+  Eigen::Vector3d Xbar_centre = Eigen::Vector3d::Zero();  // centre of the points' box (X̄)
+  double mean_centre_height = std::numeric_limits<double>::quiet_NaN();  // mean X̄3 of the images' centres
+  double latitude_rad = std::numeric_limits<double>::quiet_NaN();  // of the centre, from a map grid
+};
+
 class ObjectTransform : public Model {
  public:
   // Whether U depends on the image's viewpoint.
@@ -147,12 +156,24 @@ class ObjectTransform : public Model {
                         std::string* error) const {
     return true;
   }
-  // Block-dependent defaults (a tangent point at the block centre): the
-  // project reader calls this with the centre of the block's object points
-  // X̄_centre (in X̄) before anything is evaluated; given[q] says whether the
-  // file set parameter q, and only parameters not given may be changed.
+  // Block-dependent defaults (a tangent point at the block centre, an earth
+  // radius at its latitude, a refraction constant for its flying height):
+  // the project reader calls this before anything is evaluated; given[q]
+  // says whether the file set parameter q, and only parameters not given may
+  // be changed. By default the summary's centre goes to the overload below.
+  virtual void SetBlockDefaults(const BlockSummary& block, const std::vector<bool>& given,
+                                double* params) const {
+    SetBlockDefaults(block.Xbar_centre, given, params);
+  }
+  // The same knowing only the centre of the block's object points (X̄).
   virtual void SetBlockDefaults(const Eigen::Vector3d& Xbar_centre, const std::vector<bool>& given,
                                 double* params) const {}
+  // The geodetic position (WGS84 lat, lon in rad, ellipsoidal height in m) of
+  // X̄, for transforms that know it (map projections). False otherwise.
+  virtual bool ToGeodetic(const double* params, const Eigen::Vector3d& Xbar, double* lat_rad,
+                          double* lon_rad, double* h_m) const {
+    return false;
+  }
   // A plane X̄[axis] = value of this transform's input across which its
   // derivatives jump (two-media: the water surface): no Taylor segment may
   // straddle it. False if there is none (the default).

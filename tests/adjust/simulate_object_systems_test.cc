@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "adjust/adjustment.h"
+#include "adjust/compare.h"
 #include "models/curvature_refraction_transform.h"
 #include "models/map_projection_transform.h"
 #include "models/rotation.h"
@@ -140,6 +141,19 @@ TEST(UtmBlock, RigorousMapProjectionRecoversTheTruthAndCurvatureShowsWithoutIt) 
                     models::GaussianRadiusOfCurvature(lat0), 0.0}}});
   AdjustResult rc;
   ASSERT_TRUE(Adjust(Quiet(), &curved, &rc, &error)) << error;
+  // What the report states: each system against the rigorous one, after a
+  // similarity transform: earth curvature (≈ d²/2R, 2 m at 5 km) without U,
+  // millimetres with the paper's correction.
+  const auto& utm = sim.block.images[0].chain.U();
+  const ObjectSystemDifference d_flat = CompareObjectSystems(flat, utm);
+  const ObjectSystemDifference d_curved = CompareObjectSystems(curved, utm);
+  const ObjectSystemDifference d_same = CompareObjectSystems(rigorous, utm);
+  ASSERT_TRUE(d_flat.error.empty()) << d_flat.error;
+  EXPECT_GT(d_flat.max_vertical, 1.5);
+  EXPECT_LT(d_curved.max_vertical, 0.02);
+  EXPECT_LT(d_curved.max_horizontal, 0.2) << "the grid's scale varies by 4e-5 over the block";
+  EXPECT_LT(d_same.max_vertical, 1e-9);
+  EXPECT_LT(d_same.max_horizontal, 1e-9);
   double rmse_curved;
   CheckHeights(sim, curved, rc, &rmse_curved, &ignored);
   EXPECT_LT(rmse_curved - rmse_rigorous, 0.2 * (rmse_flat - rmse_rigorous))

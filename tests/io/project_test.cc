@@ -15,6 +15,8 @@
 
 #include "io/read_error.h"
 #include "io_test_util.h"
+#include "models/curvature_refraction_transform.h"
+#include "models/map_projection_transform.h"
 #include "models/rotation.h"
 
 namespace uniat::io {
@@ -456,6 +458,52 @@ TEST(ParseProject, ProjectionCentresGoThroughTheObjectSystem) {
       kPath);
   EXPECT_EQ(FParam(w.block.images[0], "X0"), 10.0);
   EXPECT_EQ(FParam(w.block.images[0], "Z0"), 1000.0);
+}
+
+// The paper's curvature + refraction with its defaults: the tangent point at
+// the centre of the points, R the Gaussian radius at the latitude the
+// reference grid gives, k = −K of the standard atmosphere for the mean
+// flying height over the centre's height.
+TEST(ReadProject, CurvatureRefractionDefaultsFromTheBlockAndTheReferenceGrid) {
+  ScopedTempDir dir;
+  WriteTextFile(dir.File("points.txt"),
+                "# id E N h\n"
+                "P1 679000 5319000 80\n"
+                "P2 681000 5321000 120\n");
+  const std::string text = Edit(
+      Edit(Edit(Edit(kBase, "\"X0\": 10, \"Y0\": 20, \"Z0\": 1000,",
+                     "\"X0\": 679500, \"Y0\": 5320000, \"Z0\": 1500,"),
+                "\"X0\": 500, \"Y0\": 20, \"Z0\": 1000,",
+                "\"X0\": 680500, \"Y0\": 5320000, \"Z0\": 1700,"),
+           "\"height_range\": [0, 100],", "\"height_range\": [0, 200],"),
+      "  \"height_range\"",
+      "  \"object_system\": {\"model\": \"curvature-refraction\"},\n"
+      "  \"reference_object_system\": {\"model\": \"utm\", \"params\": {\"zone\": 33}},\n"
+      "  \"points\": \"points.txt\",\n  \"height_range\"");
+  WriteTextFile(dir.File("p.json"), text);
+  const Project p = ReadProject(dir.File("p.json"));
+  ASSERT_EQ(p.reference_object_system.size(), 1u);
+  const auto& U = p.block.images[0].chain.U()[0];
+  EXPECT_EQ(U.params[0], 680000.0);
+  EXPECT_EQ(U.params[1], 5320000.0);
+  double lat, lon;
+  ASSERT_TRUE(models::UtmToGeodetic(33, true, 680000.0, 5320000.0, &lat, &lon));
+  EXPECT_NEAR(U.params[2], models::GaussianRadiusOfCurvature(lat), 1e-6);
+  EXPECT_NEAR(U.params[3], -models::StandardAtmosphereRefractionK(1600.0, 100.0), 1e-15);
+  // The centres stay as given (the paper's convention for this U).
+  EXPECT_EQ(FParam(p.block.images[0], "Z0"), 1500.0);
+}
+
+TEST(ParseProjectErrors, ReferenceObjectSystem) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"reference_object_system\": {\"model\": \"two-media\"},\n"
+                           "  \"height_range\""),
+                      "\"reference_object_system\"",
+                      "a reference object system must not depend on the viewpoint ('two-media')"));
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"reference_object_system\": {\"model\": \"gauss\"},\n"
+                           "  \"height_range\""),
+                      "\"gauss\"", "unknown object transform 'gauss'"));
 }
 
 TEST(ParseProjectErrors, ObjectSystemDomain) {

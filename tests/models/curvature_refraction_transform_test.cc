@@ -3,6 +3,9 @@
 
 #include "models/curvature_refraction_transform.h"
 
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "models/model_checks.h"
@@ -119,6 +122,49 @@ TEST(CurvatureRefractionTransform, UndefinedAtTheCameraHeight) {
   EXPECT_FALSE(U->Evaluate(p.data(), eye.data(), Eigen::Vector3d(300.0, 0.0, 1500.0),
                            Order::kSecond, &d));
   EXPECT_TRUE(U->Apply(p.data(), eye.data(), Eigen::Vector3d(300.0, 0.0, 1499.0), &x));
+}
+
+}  // namespace
+}  // namespace uniat::models
+
+namespace uniat::models {
+namespace {
+
+// The ARDC standard atmosphere: K = 2410·H/(H² − 6H + 250) − 2410·h²/((h² − 6h + 250)·H)
+// µrad (H, h in km), by hand for H = 1.5 km, h = 0.1 km: 14.861 − 0.0644 = 14.797 µrad.
+TEST(CurvatureRefractionTransform, StandardAtmosphereRefraction) {
+  EXPECT_NEAR(StandardAtmosphereRefractionK(1500.0, 100.0), 14.7966e-6, 1e-9);
+  EXPECT_NEAR(StandardAtmosphereRefractionK(1500.0, 0.0), 2410.0 * 1.5 / 243.25 * 1e-6, 1e-12);
+  EXPECT_TRUE(std::isnan(StandardAtmosphereRefractionK(100.0, 200.0))) << "camera below terrain";
+  EXPECT_TRUE(std::isnan(StandardAtmosphereRefractionK(-10.0, -20.0)));
+}
+
+// Block defaults: tangent point at the centre, the Gaussian radius at the
+// latitude a reference grid gives, k = −K for the mean flying height; what
+// the file gave stays.
+TEST(CurvatureRefractionTransform, BlockDefaults) {
+  const auto U = MakeCurvatureRefractionTransform();
+  BlockSummary block;
+  block.Xbar_centre = Eigen::Vector3d(680000.0, 5320000.0, 100.0);
+  block.mean_centre_height = 1500.0;
+  block.latitude_rad = 48.0 * M_PI / 180.0;
+  std::vector<double> p = U->DefaultParams();
+  U->SetBlockDefaults(block, {false, false, false, false}, p.data());
+  EXPECT_EQ(p[0], 680000.0);
+  EXPECT_EQ(p[1], 5320000.0);
+  // WGS84 at 48°: M = 6 370 736.2 m, N = 6 389 960.0 m, √(MN) = 6 380 340.9 m.
+  EXPECT_NEAR(p[2], 6380340.86, 0.01);
+  EXPECT_NEAR(p[3], -14.7966e-6, 1e-9);
+  std::vector<double> q = {1.0, 2.0, 6371000.0, 0.0};
+  U->SetBlockDefaults(block, {true, true, true, true}, q.data());
+  EXPECT_EQ(q, (std::vector<double>{1.0, 2.0, 6371000.0, 0.0}));
+  // Without a latitude or centres: R and k keep their defaults.
+  BlockSummary bare;
+  bare.Xbar_centre = block.Xbar_centre;
+  std::vector<double> r = U->DefaultParams();
+  U->SetBlockDefaults(bare, {false, false, false, false}, r.data());
+  EXPECT_EQ(r[2], 6371000.0);
+  EXPECT_EQ(r[3], 0.0);
 }
 
 }  // namespace
