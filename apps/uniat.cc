@@ -351,7 +351,8 @@ int RunAdjust(const std::string& project_path) {
             << std::endl;
   uniat::adjust::AdjustResult result;
   if (!uniat::adjust::Adjust(options, &project.block, &result, &error)) return Fail(error);
-  uniat::io::WriteAdjustmentOutputs(FLAGS_out, project, options, result);
+  const std::vector<std::string> written =
+      uniat::io::WriteAdjustmentOutputs(FLAGS_out, project, options, result);
   std::cout << "\n" << result.summary.BriefReport() << "\n"
             << "sigma0 " << std::setprecision(4) << result.sigma0 << ", redundancy "
             << result.redundancy << ", RMS image residual " << result.rms_image_residual << " "
@@ -362,7 +363,9 @@ int RunAdjust(const std::string& project_path) {
     std::cout << "check points: " << result.check_points.count << ", RMSE X " << result.check_points.rmse_x
               << " Y " << result.check_points.rmse_y << " Z " << result.check_points.rmse_z << "\n";
   }
-  std::cout << "wrote " << FLAGS_out << "/{report.md,report.json,images.txt,points.txt,residuals.txt}\n";
+  std::string names;
+  for (const std::string& name : written) names += (names.empty() ? "" : ",") + name;
+  std::cout << "wrote " << FLAGS_out << "/{" << names << "}\n";
   return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
 }
 

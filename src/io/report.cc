@@ -251,7 +251,7 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   return md.str();
 }
 
-void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
+std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Project& project,
                             const adjust::AdjustOptions& options,
                             const adjust::AdjustResult& r) {
   namespace fs = std::filesystem;
@@ -335,6 +335,10 @@ void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
   WriteFileAtomically((fs::path(dir) / "report.md").string(), ReportMarkdown(project, options, r));
   WriteFileAtomically((fs::path(dir) / "report.json").string(),
                       ReportJson(project, options, r).dump(1) + "\n");
+  std::vector<std::string> written = {"report.md", "report.json", "images.txt", "points.txt",
+                                      "residuals.txt"};
+  if (cartesian_too) written.push_back("points_cartesian.txt");
+  return written;
 }
 
 }  // namespace uniat::io

@@ -11,11 +11,15 @@
 //                  (angles in the project's unit)
 //   points.txt     id X Y Z σX σY σZ
 //   residuals.txt  image point vx vy normalised flag
+//   points_cartesian.txt  id x y z kind: the points as x = U(X̄), written
+//                  when the object system is not cartesian (developed
+//                  cylinder coordinates, UTM, ...)
 
 #ifndef UNIAT_IO_REPORT_H_
 #define UNIAT_IO_REPORT_H_
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,8 +34,9 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
                            const adjust::AdjustResult& result);
 
 // Creates `dir` if needed and writes all outputs; refuses to write over the
-// project's own input files. Throws std::runtime_error.
-void WriteAdjustmentOutputs(const std::string& dir, const Project& project,
+// project's own input files. Throws std::runtime_error. Returns the names of
+// the files written (in `dir`).
+std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Project& project,
                             const adjust::AdjustOptions& options,
                             const adjust::AdjustResult& result);
 

@@ -149,18 +149,25 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   choice->direct_ns = NanosecondsPerCall(
       samples, options.timing_repeats,
       [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
+  // The residual evaluates the chain at the point for its parameter
+  // Jacobian in any case: a table saves only on the value-only evaluations
+  // (about half of them), and costs its build (its rigorous evaluations, ~3
+  // chain evaluations each with the second-order ones at segment centres),
+  // spread over the observations' evaluations. Both sides are measured here
+  // and now, so their ratio does not depend on the machine's load.
   const double evaluations =
       std::max(1.0, static_cast<double>(std::max(observations, 1)) *
                         std::max(1, options.evaluations_per_observation));
-  const double table_cost_ns = choice->table_ns + 1e9 * choice->build_seconds / evaluations;
+  const double build_ns = 3.0 * built.stats().rigorous_evaluations * choice->direct_ns;
+  const double table_cost_ns = 2.0 * choice->table_ns + build_ns / evaluations;
   if (table_cost_ns < choice->direct_ns) {
     choice->table = true;
-    choice->reason = Format("table %.0f ns (with its build) < chain %.0f ns", table_cost_ns,
-                            choice->direct_ns);
+    choice->reason = Format("2 x table %.0f ns + build %.0f ns < chain %.0f ns", choice->table_ns,
+                            build_ns / evaluations, choice->direct_ns);
     *table = std::move(built);
   } else {
-    choice->reason = Format("chain %.0f ns <= table %.0f ns (with its build): direct",
-                            choice->direct_ns, table_cost_ns);
+    choice->reason = Format("chain %.0f ns <= 2 x table %.0f ns + build %.0f ns: direct",
+                            choice->direct_ns, choice->table_ns, build_ns / evaluations);
     *table = SegmentTable::Direct(box);
   }
   return true;

@@ -13,7 +13,14 @@
 //     meet the tolerance within them, the chain is evaluated directly;
 //   - else the cost per evaluation of the table (lookup + form) and of the
 //     chain are timed over the points, and the table is chosen if
-//       t_table + t_build / (observations · evaluations_per_observation) < t_direct.
+//       2·t_table + t_build / (observations · evaluations_per_observation) < t_direct,
+//     since the residual evaluates the chain at the point for its parameter
+//     Jacobian anyway and a table saves only on the value-only half of the
+//     evaluations; t_build = 3·t_direct per rigorous evaluation the build
+//     made. Both times are measured together, so the choice does not depend
+//     on the machine's load: a map projection (~600 ns through
+//     GeographicLib, ~35 ns through its table) is tabulated, the paper's
+//     curvature + refraction (~50 ns, ~40 ns) is not.
 
 #ifndef UNIAT_MODELS_EVALUATION_CHOICE_H_
 #define UNIAT_MODELS_EVALUATION_CHOICE_H_
