@@ -5,6 +5,8 @@ add_library(uniat_models
   models/rotation.cc
   models/frame_model.cc
   models/pushbroom_model.cc
+  models/circular_orbit_pushbroom_model.cc
+  models/polynomial_model.cc
   models/identity_transform.cc
   models/helmert_transform.cc
   models/curvature_refraction_transform.cc

@@ -29,6 +29,8 @@ endfunction()
 uniat_add_test(models rotation_test)
 uniat_add_test(models frame_model_test)
 uniat_add_test(models pushbroom_model_test)
+uniat_add_test(models polynomial_model_test)
+uniat_add_test(models circular_orbit_pushbroom_model_test)
 uniat_add_test(models identity_transform_test)
 uniat_add_test(models helmert_transform_test)
 uniat_add_test(models curvature_refraction_transform_test)
@@ -63,6 +65,8 @@ target_compile_definitions(io_bal_test PRIVATE
 uniat_add_test(io rpc_file_test)
 target_compile_definitions(io_rpc_file_test PRIVATE
   UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# DigitalGlobe/Maxar metadata + the sampled-ephemeris pushbroom on the real
+# rpc_WV3.xml (skipped where absent); malformed files in tests/data/dg.
 
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
@@ -302,6 +306,33 @@ uniat_cli_files_test(adjust_frame_block
          "FILES_EXIST=${files}"
          "JSON_FILE=${UNIAT_CLI_OUT}/adjust_frame_block/report.json" JSON_IMAGES=24
   ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/adjust_frame_block")
+
+# The shipped object-system blocks, adjusted as shipped: UTM and cylinder
+# (developed coordinates) also write their points as cartesian x = U(X̄);
+# two-media's object system is cartesian already (U bends rays, not axes).
+foreach(kind utm-block two-media cylinder)
+  set(out "${UNIAT_CLI_OUT}/adjust_${kind}")
+  if(kind STREQUAL "two-media")
+    uniat_cli_in("${out}" "${UNIAT_CLI_ADJUST_FILES}" files)
+    set(wrote "STDOUT_REGEX_3=\nwrote [^\n]*residuals.txt}\n")
+  else()
+    uniat_cli_in("${out}" "${UNIAT_CLI_ADJUST_FILES}|points_cartesian.txt" files)
+    set(wrote "STDOUT_REGEX_3=\nwrote [^\n]*points_cartesian.txt}\n")
+  endif()
+  uniat_cli_files_test(adjust_${kind}
+    CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${out}"
+           "STDOUT_REGEX_1=Termination: CONVERGENCE"
+           "STDOUT_REGEX_2=\nsigma0 (0\\.9[0-9]*|1\\.0[0-9]*|1), "
+           "${wrote}"
+           "FILES_EXIST=${files}"
+           "FILE_REGEX_FILE=${out}/report.md"
+           "FILE_REGEX=## Object system"
+    ARGS adjust "${PROJECT_SOURCE_DIR}/data/synthetic/${kind}/project.json" "--out=${out}")
+endforeach()
+uniat_cli_test(simulate_unknown_kind
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: simulate: unknown block 'moon' \\(frame-block, utm-block, two-media, cylinder\\)"
+  ARGS simulate moon "--out=${UNIAT_CLI_OUT}/moon")
 
 # BAL: adjust it directly, and convert bal -> project -> bal.
 uniat_cli_in("${UNIAT_CLI_OUT}/adjust_tiny_bal" "${UNIAT_CLI_ADJUST_FILES}" files)

@@ -8,6 +8,8 @@
 #include "models/cylinder_transform.h"
 #include "models/frame_model.h"
 #include "models/pushbroom_model.h"
+#include "models/circular_orbit_pushbroom_model.h"
+#include "models/polynomial_model.h"
 #include "models/helmert_transform.h"
 #include "models/identity_transform.h"
 #include "models/map_projection_transform.h"
@@ -95,6 +97,11 @@ void RegisterBuiltinModels(ModelRegistry* registry) {
                  "frame", [] { return std::make_unique<FrameModel>(); }, &error);
   ok = ok && registry->AddTakingModel(
                  "pushbroom", [] { return std::make_unique<PushbroomModel>(); }, &error);
+  ok = ok && registry->AddTakingModel("circular-orbit-pushbroom",
+                                      MakeCircularOrbitPushbroomModel, &error);
+  ok = ok && registry->AddTakingModel("polynomial-1", MakePolynomial1Model, &error);
+  ok = ok && registry->AddTakingModel("polynomial-2", MakePolynomial2Model, &error);
+  ok = ok && registry->AddTakingModel("polynomial-3", MakePolynomial3Model, &error);
   ok = ok && registry->AddTakingModel("rpc", MakeRpcModel, &error);
   ok = ok && registry->AddTakingModel("rpc-affine", MakeRpcAffineModel, &error);
   ok = ok && registry->AddCorrection(

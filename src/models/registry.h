@@ -44,7 +44,8 @@ class ModelRegistry {
 
 // U: identity, helmert, curvature-refraction, two-media (and -interface,
 // -one-step), cylinder, utm, transverse-mercator, geodetic, geocentric;
-// F: frame, pushbroom, rpc, rpc-affine; G: affine, brown.
+// F: frame, pushbroom, circular-orbit-pushbroom, rpc, rpc-affine, polynomial-1..3;
+// G: affine, brown.
 void RegisterBuiltinModels(ModelRegistry* registry);
 
 // A registry holding the built-ins, made on first use.

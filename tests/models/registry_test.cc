@@ -22,7 +22,9 @@ TEST(ModelRegistry, BuiltinsArePresent) {
                                       "helmert", "identity", "transverse-mercator", "two-media",
                                       "two-media-interface", "two-media-one-step", "utm"}));
   EXPECT_EQ(r.TakingModelNames(),
-            (std::vector<std::string>{"frame", "pushbroom", "rpc", "rpc-affine"}));
+            (std::vector<std::string>{"circular-orbit-pushbroom", "frame", "polynomial-1",
+                                      "polynomial-2", "polynomial-3", "pushbroom", "rpc",
+                                      "rpc-affine"}));
   EXPECT_EQ(r.CorrectionNames(), (std::vector<std::string>{"affine", "brown"}));
   // Each makes a model of its name with the documented parameter count.
   const std::vector<std::pair<std::string, int>> transforms = {
@@ -37,7 +39,9 @@ TEST(ModelRegistry, BuiltinsArePresent) {
     EXPECT_EQ(U->num_params(), n) << name;
   }
   const std::vector<std::pair<std::string, int>> taking = {
-      {"frame", 10}, {"pushbroom", 26}, {"rpc", 96}, {"rpc-affine", 96}};
+      {"frame", 10}, {"pushbroom", 26}, {"rpc", 96}, {"rpc-affine", 96},
+      {"circular-orbit-pushbroom", 17}, {"polynomial-1", 14}, {"polynomial-2", 26},
+      {"polynomial-3", 46}};
   for (const auto& [name, n] : taking) {
     const auto F = r.MakeTakingModel(name);
     ASSERT_NE(F, nullptr) << name;
