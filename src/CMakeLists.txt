@@ -5,6 +5,7 @@ add_library(uniat_models
   models/rotation.cc
   models/frame_model.cc
   models/pushbroom_model.cc
+  models/pushbroom_ephemeris_model.cc
   models/circular_orbit_pushbroom_model.cc
   models/polynomial_model.cc
   models/identity_transform.cc
@@ -53,6 +54,7 @@ add_library(uniat_io
   io/bal.cc
   io/colmap.cc
   io/rpc_file.cc
+  io/dg_metadata.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json)

@@ -29,6 +29,7 @@ endfunction()
 uniat_add_test(models rotation_test)
 uniat_add_test(models frame_model_test)
 uniat_add_test(models pushbroom_model_test)
+uniat_add_test(models pushbroom_ephemeris_model_test)
 uniat_add_test(models polynomial_model_test)
 uniat_add_test(models circular_orbit_pushbroom_model_test)
 uniat_add_test(models identity_transform_test)
@@ -67,6 +68,9 @@ target_compile_definitions(io_rpc_file_test PRIVATE
   UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 # DigitalGlobe/Maxar metadata + the sampled-ephemeris pushbroom on the real
 # rpc_WV3.xml (skipped where absent); malformed files in tests/data/dg.
+uniat_add_test(io dg_metadata_test)
+target_compile_definitions(io_dg_metadata_test PRIVATE
+  UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.

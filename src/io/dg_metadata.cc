@@ -1,0 +1,463 @@
+#include "io/dg_metadata.h"
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "io/read_error.h"
+
+namespace uniat::io {
+namespace {
+
+// A small XML tree: element name, direct text, start line, children. Enough
+// for the <isd> metadata (no DTD, no entities, attributes skipped).
+struct Element {
+  std::string name, text;
+  int line = 0;
+  std::vector<std::unique_ptr<Element>> children;
+
+  const Element* Child(const std::string& n) const {
+    for (const auto& c : children) {
+      if (c->name == n) return c.get();
+    }
+    return nullptr;
+  }
+  std::vector<const Element*> All(const std::string& n) const {
+    std::vector<const Element*> out;
+    for (const auto& c : children) {
+      if (c->name == n) out.push_back(c.get());
+    }
+    return out;
+  }
+};
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+std::unique_ptr<Element> ParseXml(const std::string& s, const std::string& path) {
+  std::unique_ptr<Element> root;
+  std::vector<Element*> stack;
+  int line = 1;
+  size_t pos = 0;
+  auto advance = [&](size_t end) {
+    for (; pos < end && pos < s.size(); ++pos) {
+      if (s[pos] == '\n') ++line;
+    }
+  };
+  while (pos < s.size()) {
+    if (s[pos] != '<') {
+      const size_t end = std::min(s.find('<', pos), s.size());
+      if (!stack.empty()) {
+        stack.back()->text += s.substr(pos, end - pos);
+      } else if (!Trim(s.substr(pos, end - pos)).empty()) {
+        throw ReadError(path, line, "text outside the root element");
+      }
+      advance(end);
+      continue;
+    }
+    const int tag_line = line;
+    if (s.compare(pos, 4, "<!--") == 0 || s.compare(pos, 2, "<?") == 0 ||
+        s.compare(pos, 2, "<!") == 0) {
+      const char* marker = s.compare(pos, 4, "<!--") == 0 ? "-->" : (s[pos + 1] == '?' ? "?>" : ">");
+      const size_t end = s.find(marker, pos + 2);
+      if (end == std::string::npos) throw ReadError(path, tag_line, "unterminated markup");
+      advance(end + std::char_traits<char>::length(marker));
+      continue;
+    }
+    const size_t close = s.find('>', pos);
+    if (close == std::string::npos) throw ReadError(path, tag_line, "unterminated tag");
+    if (s[pos + 1] == '/') {
+      const std::string name = Trim(s.substr(pos + 2, close - pos - 2));
+      if (stack.empty()) throw ReadError(path, tag_line, "end tag </" + name + "> without a start tag");
+      if (stack.back()->name != name) {
+        throw ReadError(path, tag_line, "end tag </" + name + "> does not match <" +
+                                            stack.back()->name + "> of line " +
+                                            std::to_string(stack.back()->line));
+      }
+      stack.pop_back();
+      advance(close + 1);
+      continue;
+    }
+    size_t i = pos + 1;
+    while (i < close && !std::isspace(static_cast<unsigned char>(s[i])) && s[i] != '/') ++i;
+    const std::string name = s.substr(pos + 1, i - pos - 1);
+    if (name.empty()) throw ReadError(path, tag_line, "malformed tag");
+    const bool self_closing = s[close - 1] == '/';
+    auto e = std::make_unique<Element>();
+    e->name = name;
+    e->line = tag_line;
+    Element* raw = e.get();
+    if (stack.empty()) {
+      if (root) throw ReadError(path, tag_line, "a second root element <" + name + ">");
+      root = std::move(e);
+    } else {
+      stack.back()->children.push_back(std::move(e));
+    }
+    if (!self_closing) stack.push_back(raw);
+    advance(close + 1);
+  }
+  if (!stack.empty()) {
+    throw ReadError(path, stack.back()->line,
+                    "<" + stack.back()->name + "> is not closed before the end of the file");
+  }
+  if (!root) throw ReadError(path, 0, "no XML element");
+  return root;
+}
+
+bool TryNumber(const std::string& t, double* v) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *v = std::strtod(t.c_str(), &end);
+  return end != t.c_str() && *end == '\0' && errno != ERANGE && std::isfinite(*v);
+}
+
+std::vector<std::string> Split(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> out;
+  std::string t;
+  while (in >> t) out.push_back(t);
+  return out;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string path) : path_(std::move(path)) {}
+
+  const Element& Required(const Element& parent, const std::string& name) const {
+    const Element* e = parent.Child(name);
+    if (e == nullptr) {
+      throw ReadError(path_, parent.line, "<" + parent.name + "> has no <" + name + ">");
+    }
+    return *e;
+  }
+  double Number(const Element& e) const {
+    const std::string t = Trim(e.text);
+    double v;
+    if (!TryNumber(t, &v)) {
+      throw ReadError(path_, e.line, "<" + e.name + ">: '" + t + "' is not a finite number");
+    }
+    return v;
+  }
+  double Number(const Element& parent, const std::string& name) const {
+    return Number(Required(parent, name));
+  }
+  int Integer(const Element& parent, const std::string& name) const {
+    const Element& e = Required(parent, name);
+    const double v = Number(e);
+    if (v != std::floor(v) || std::abs(v) > 1e9) {
+      throw ReadError(path_, e.line, "<" + name + ">: expected an integer, got " + Trim(e.text));
+    }
+    return static_cast<int>(v);
+  }
+  std::string Text(const Element& parent, const std::string& name) const {
+    return Trim(Required(parent, name).text);
+  }
+  // The numbers of a list row, exactly `count` of them.
+  std::vector<double> Row(const Element& e, size_t count) const {
+    const std::vector<std::string> tokens = Split(e.text);
+    if (tokens.size() != count) {
+      throw ReadError(path_, e.line, "<" + e.name + ">: expected " + std::to_string(count) +
+                                         " numbers, got " + std::to_string(tokens.size()));
+    }
+    std::vector<double> v(count);
+    for (size_t k = 0; k < count; ++k) {
+      if (!TryNumber(tokens[k], &v[k])) {
+        throw ReadError(path_, e.line, "<" + e.name + ">: value " + std::to_string(k + 1) +
+                                           " '" + tokens[k] + "' is not a finite number");
+      }
+    }
+    return v;
+  }
+  // Seconds of `e`'s UTC time since the origin.
+  double Time(const Element& e, const std::string& origin) const {
+    double s;
+    if (!DgSecondsBetween(origin, Trim(e.text), &s)) {
+      throw ReadError(path_, e.line, "<" + e.name + ">: '" + Trim(e.text) +
+                                         "' is not a UTC time YYYY-MM-DDThh:mm:ss.sZ");
+    }
+    return s;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Days since 1970-01-01 of a civil date (Howard Hinnant's algorithm).
+long long DaysFromCivil(long long y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const long long era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<long long>(doe) - 719468;
+}
+
+bool ParseUtc(const std::string& t, long long* days, double* seconds) {
+  int y, mo, d, h, mi;
+  double s;
+  char tail = 0;
+  const int n = std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%c", &y, &mo, &d, &h, &mi, &s, &tail);
+  if (n < 6 || (n == 7 && tail != 'Z')) return false;
+  if (mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 || mi > 59 ||
+      !(s >= 0.0 && s < 61.0)) {
+    return false;
+  }
+  *days = DaysFromCivil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d));
+  *seconds = h * 3600.0 + mi * 60.0 + s;
+  return true;
+}
+
+}  // namespace
+
+bool DgSecondsBetween(const std::string& reference, const std::string& time, double* seconds) {
+  long long d0, d1;
+  double s0, s1;
+  if (!ParseUtc(reference, &d0, &s0) || !ParseUtc(time, &d1, &s1)) return false;
+  *seconds = static_cast<double>(d1 - d0) * 86400.0 + (s1 - s0);
+  return true;
+}
+
+DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
+  const std::unique_ptr<Element> root = ParseXml(text, path);
+  Reader r(path);
+  if (root->name != "isd") {
+    throw ReadError(path, root->line, "not DigitalGlobe/Maxar metadata: root element <" +
+                                          root->name + ">, expected <isd>");
+  }
+  DgMetadata dg;
+  dg.source = path;
+  const Element& imd = r.Required(*root, "IMD");
+  dg.num_rows = r.Integer(imd, "NUMROWS");
+  dg.num_columns = r.Integer(imd, "NUMCOLUMNS");
+  if (dg.num_rows <= 0 || dg.num_columns <= 0) {
+    throw ReadError(path, r.Required(imd, "NUMROWS").line, "image size must be > 0");
+  }
+  if (const Element* desc = imd.Child("IMAGEDESCRIPTOR")) dg.image_descriptor = Trim(desc->text);
+  // Corners: the first BAND_* block.
+  const Element* band = nullptr;
+  for (const auto& c : imd.children) {
+    if (c->name.rfind("BAND_", 0) == 0) {
+      band = c.get();
+      break;
+    }
+  }
+  if (band == nullptr) throw ReadError(path, imd.line, "<IMD> has no BAND_* block (corners)");
+  dg.corner_band = band->name;
+  const char* corner_names[4] = {"UL", "UR", "LR", "LL"};
+  for (int k = 0; k < 4; ++k) {
+    const std::string c = corner_names[k];
+    dg.corners[k].lat_deg = r.Number(*band, c + "LAT");
+    dg.corners[k].lon_deg = r.Number(*band, c + "LON");
+    if (const Element* hae = band->Child(c + "HAE")) {
+      dg.corners[k].height_m = r.Number(*hae);
+      dg.corners[k].has_height = true;
+    }
+  }
+  const Element& image = r.Required(imd, "IMAGE");
+  dg.satellite_id = r.Text(image, "SATID");
+  const Element& first_line = r.Required(image, "FIRSTLINETIME");
+  dg.first_line_time_utc = Trim(first_line.text);
+  r.Time(first_line, dg.first_line_time_utc);  // validates the format
+  dg.line_rate_hz = r.Number(image, "AVGLINERATE");
+  if (!(dg.line_rate_hz > 0.0)) {
+    throw ReadError(path, r.Required(image, "AVGLINERATE").line, "<AVGLINERATE> must be > 0");
+  }
+  const Element* tlc_time = image.Child("TLCTIME");
+  const Element* tlc_list = image.Child("TLCLISTList");
+  if (tlc_time != nullptr && tlc_list != nullptr) {
+    const double offset = r.Time(*tlc_time, dg.first_line_time_utc);
+    for (const Element* row : tlc_list->All("TLCLIST")) {
+      const std::vector<double> v = r.Row(*row, 2);
+      const Eigen::Vector2d knot(v[0], offset + v[1]);
+      if (!dg.tlc.empty() && !(knot[0] > dg.tlc.back()[0] && knot[1] > dg.tlc.back()[1])) {
+        throw ReadError(path, row->line, "<TLCLIST>: lines and times must increase");
+      }
+      dg.tlc.push_back(knot);
+    }
+    if (const Element* num = image.Child("NUMTLC")) {
+      if (static_cast<size_t>(r.Number(*num)) != dg.tlc.size()) {
+        throw ReadError(path, num->line, "<NUMTLC> is " + Trim(num->text) + " but " +
+                                             std::to_string(dg.tlc.size()) + " <TLCLIST> given");
+      }
+    }
+  }
+  if (dg.tlc.size() < 2) {
+    // One knot (or none): the average line rate from it (or from line 0 at τ = 0).
+    const Eigen::Vector2d k0 = dg.tlc.empty() ? Eigen::Vector2d(0.0, 0.0) : dg.tlc[0];
+    dg.tlc = {k0, Eigen::Vector2d(k0[0] + dg.num_rows, k0[1] + dg.num_rows / dg.line_rate_hz)};
+  }
+
+  auto where_missing = [&](const char* block, const char* what) {
+    std::string why = std::string("<isd> has no <") + block + "> block (" + what + ")";
+    if (!dg.image_descriptor.empty()) {
+      why += "; IMAGEDESCRIPTOR " + dg.image_descriptor +
+             " (a map-projected product carries no rigorous sensor model)";
+    }
+    return ReadError(path, root->line, why);
+  };
+  // EPH
+  const Element* eph = root->Child("EPH");
+  if (eph == nullptr) throw where_missing("EPH", "ephemeris");
+  dg.eph_start_s = r.Time(r.Required(*eph, "STARTTIME"), dg.first_line_time_utc);
+  dg.eph_interval_s = r.Number(*eph, "TIMEINTERVAL");
+  if (!(dg.eph_interval_s > 0.0)) {
+    throw ReadError(path, r.Required(*eph, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
+  }
+  const Element& eph_list = r.Required(*eph, "EPHEMLISTList");
+  for (const Element* row : eph_list.All("EPHEMLIST")) {
+    const std::vector<double> v = r.Row(*row, 13);
+    if (v[0] != static_cast<double>(dg.positions_m.size() + 1)) {
+      throw ReadError(path, row->line, "<EPHEMLIST>: index " + Split(row->text)[0] +
+                                           ", expected " +
+                                           std::to_string(dg.positions_m.size() + 1));
+    }
+    dg.positions_m.emplace_back(v[1], v[2], v[3]);
+    dg.velocities_m_s.emplace_back(v[4], v[5], v[6]);
+  }
+  const int num_eph = r.Integer(*eph, "NUMPOINTS");
+  if (num_eph != static_cast<int>(dg.positions_m.size())) {
+    throw ReadError(path, r.Required(*eph, "NUMPOINTS").line,
+                    "<NUMPOINTS> is " + std::to_string(num_eph) + " but " +
+                        std::to_string(dg.positions_m.size()) + " <EPHEMLIST> given");
+  }
+  if (dg.positions_m.size() < 2) throw ReadError(path, eph_list.line, "fewer than 2 <EPHEMLIST>");
+  // ATT
+  const Element* att = root->Child("ATT");
+  if (att == nullptr) throw where_missing("ATT", "attitude");
+  dg.att_start_s = r.Time(r.Required(*att, "STARTTIME"), dg.first_line_time_utc);
+  dg.att_interval_s = r.Number(*att, "TIMEINTERVAL");
+  if (!(dg.att_interval_s > 0.0)) {
+    throw ReadError(path, r.Required(*att, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
+  }
+  const Element& att_list = r.Required(*att, "ATTLISTList");
+  for (const Element* row : att_list.All("ATTLIST")) {
+    const std::vector<double> v = r.Row(*row, 15);
+    if (v[0] != static_cast<double>(dg.quaternions.size() + 1)) {
+      throw ReadError(path, row->line, "<ATTLIST>: index " + Split(row->text)[0] +
+                                           ", expected " +
+                                           std::to_string(dg.quaternions.size() + 1));
+    }
+    const Eigen::Vector4d q(v[1], v[2], v[3], v[4]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) {
+      throw ReadError(path, row->line, "<ATTLIST>: quaternion norm " + std::to_string(q.norm()) +
+                                           " is not 1");
+    }
+    dg.quaternions.push_back(q);
+  }
+  const int num_att = r.Integer(*att, "NUMPOINTS");
+  if (num_att != static_cast<int>(dg.quaternions.size())) {
+    throw ReadError(path, r.Required(*att, "NUMPOINTS").line,
+                    "<NUMPOINTS> is " + std::to_string(num_att) + " but " +
+                        std::to_string(dg.quaternions.size()) + " <ATTLIST> given");
+  }
+  if (dg.quaternions.size() < 4) throw ReadError(path, att_list.line, "fewer than 4 <ATTLIST>");
+  // GEO
+  const Element* geo = root->Child("GEO");
+  if (geo == nullptr) throw where_missing("GEO", "camera geometry");
+  dg.principal_distance_mm = r.Number(r.Required(*geo, "PRINCIPAL_DISTANCE"), "PD");
+  if (!(dg.principal_distance_mm > 0.0)) {
+    throw ReadError(path, r.Required(*geo, "PRINCIPAL_DISTANCE").line, "<PD> must be > 0");
+  }
+  if (const Element* pc = geo->Child("PERSPECTIVE_CENTER")) {
+    dg.perspective_centre_m = Eigen::Vector3d(r.Number(*pc, "CX"), r.Number(*pc, "CY"),
+                                              r.Number(*pc, "CZ"));
+  }
+  if (const Element* ca = geo->Child("CAMERA_ATTITUDE")) {
+    dg.camera_attitude = Eigen::Vector4d(r.Number(*ca, "QCS1"), r.Number(*ca, "QCS2"),
+                                         r.Number(*ca, "QCS3"), r.Number(*ca, "QCS4"));
+    if (std::abs(dg.camera_attitude.norm() - 1.0) > 1e-3) {
+      throw ReadError(path, ca->line, "<CAMERA_ATTITUDE>: quaternion is not of unit norm");
+    }
+  }
+  if (const Element* od = geo->Child("OPTICAL_DISTORTION")) {
+    dg.optical_polyorder = r.Integer(*od, "POLYORDER");
+  }
+  const Element& mounting = r.Required(*geo, "DETECTOR_MOUNTING");
+  const Element* mband = nullptr;
+  for (const auto& c : mounting.children) {
+    if (c->name.rfind("BAND_", 0) == 0) {
+      mband = c.get();
+      break;
+    }
+  }
+  if (mband == nullptr) throw ReadError(path, mounting.line, "<DETECTOR_MOUNTING> has no BAND_*");
+  const std::vector<const Element*> arrays = mband->All("DETECTOR_ARRAY");
+  if (arrays.empty()) throw ReadError(path, mband->line, "<" + mband->name + "> has no <DETECTOR_ARRAY>");
+  if (arrays.size() > 1) {
+    throw ReadError(path, arrays[1]->line,
+                    "more than one <DETECTOR_ARRAY> (staggered arrays) is not supported");
+  }
+  const Element& det = *arrays[0];
+  dg.detector_origin_x_mm = r.Number(det, "DETORIGINX");
+  dg.detector_origin_y_mm = r.Number(det, "DETORIGINY");
+  dg.detector_rotation_deg = r.Number(det, "DETROTANGLE");
+  dg.detector_pitch_mm = r.Number(det, "DETPITCH");
+  if (!(dg.detector_pitch_mm > 0.0)) {
+    throw ReadError(path, r.Required(det, "DETPITCH").line, "<DETPITCH> must be > 0");
+  }
+  // TIL (optional)
+  if (const Element* til = root->Child("TIL")) {
+    for (const Element* tile : til->All("TILE")) {
+      DgTile t;
+      t.filename = r.Text(*tile, "FILENAME");
+      t.ul_row = r.Integer(*tile, "ULROWOFFSET");
+      t.ul_col = r.Integer(*tile, "ULCOLOFFSET");
+      t.lr_row = r.Integer(*tile, "LRROWOFFSET");
+      t.lr_col = r.Integer(*tile, "LRCOLOFFSET");
+      dg.tiles.push_back(t);
+    }
+  }
+  return dg;
+}
+
+DgMetadata ReadDgMetadata(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ReadError(path, 0, "cannot open the file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return ParseDgMetadata(buffer.str(), path);
+}
+
+models::SampledEphemeris SampledEphemerisFromDg(const DgMetadata& dg) {
+  if (dg.optical_polyorder > 0) {
+    throw ReadError(dg.source, 0, "GEO optical distortion POLYORDER " +
+                                      std::to_string(dg.optical_polyorder) +
+                                      " is not supported (only 0)");
+  }
+  models::SampledEphemeris e;
+  e.position_start_s = dg.eph_start_s;
+  e.position_interval_s = dg.eph_interval_s;
+  e.positions_m = dg.positions_m;
+  e.velocities_m_s = dg.velocities_m_s;
+  e.attitude_start_s = dg.att_start_s;
+  e.attitude_interval_s = dg.att_interval_s;
+  for (const Eigen::Vector4d& q : dg.quaternions) {
+    e.body_to_ecef.emplace_back(q[3], q[0], q[1], q[2]);  // scalar last -> Eigen (w, x, y, z)
+  }
+  e.line_times = dg.tlc;
+  e.num_rows = dg.num_rows;
+  e.num_columns = dg.num_columns;
+  e.principal_distance_mm = dg.principal_distance_mm;
+  e.detector_origin_x_mm = dg.detector_origin_x_mm;
+  e.detector_origin_y_mm = dg.detector_origin_y_mm;
+  e.detector_rotation_rad = dg.detector_rotation_deg * M_PI / 180.0;
+  e.detector_pitch_mm = dg.detector_pitch_mm;
+  e.perspective_centre_body_m = dg.perspective_centre_m;
+  const Eigen::Vector4d& c = dg.camera_attitude;
+  e.camera_to_body = Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
+  e.velocity_aberration = true;
+  return e;
+}
+
+}  // namespace uniat::io
