@@ -271,8 +271,9 @@ SimulatedBlock SimulateCylinderBlock(const CylinderBlockOptions& o) {
   for (int i = 0; i < o.surface_points; ++i) {
     truth.points.push_back(point("T" + std::to_string(i + 1), PointKind::kTie));
   }
+  // The third object coordinate is d, the offset from the surface.
   truth.height_min = -0.2;
-  truth.height_max = o.height_m + 0.2;
+  truth.height_max = 0.2;
 
   // A target is measured where it faces the camera within max_incidence.
   const double cos_max = std::cos(o.max_incidence_deg * kDeg);

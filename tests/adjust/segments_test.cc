@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "adjust/simulate.h"
+#include "adjust/simulate_object_systems.h"
 #include "models/curvature_refraction_transform.h"
 
 namespace uniat::adjust {
@@ -73,6 +74,32 @@ TEST(Segments, CurvatureRefractionTableMeetsItsToleranceAtUnsampledPoints) {
   ASSERT_TRUE(DescribeSegments(sim.block, options, {}, &out, &error)) << error;
   EXPECT_FALSE(out[0].choice.table);
   EXPECT_EQ(out[0].segments, 0) << "direct requested: no candidate table is built";
+}
+
+// Close range: a convergent camera's format edges need not meet the planes
+// of the third coordinate (here d, the offset from a cylinder's surface);
+// the box of the points the image sees stands in for its footprint.
+TEST(Segments, ConvergentImagesFallBackToTheBoxOfTheirPoints) {
+  const SimulatedBlock sim = SimulateCylinderBlock(CylinderBlockOptions());
+  SegmentsOptions options;
+  options.image_id = sim.block.images[5].id;
+  std::vector<ImageSegments> out;
+  std::string error;
+  ASSERT_TRUE(DescribeSegments(sim.block, options, {}, &out, &error)) << error;
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_TRUE(out[0].ok()) << out[0].error;
+  int inside = 0;
+  for (const ObjectPoint& p : sim.block.points) {
+    Eigen::Vector2d xp;
+    const Image& image = sim.block.images[5];
+    if (image.chain.Project(p.Xbar, &xp) && image.chain.InFront(p.Xbar) &&
+        std::abs(xp[0]) <= 3000.0 && std::abs(xp[1]) <= 2000.0) {
+      EXPECT_TRUE(out[0].box.Contains(p.Xbar)) << p.id;
+      ++inside;
+    }
+  }
+  EXPECT_GE(inside, 4);
+  EXPECT_GT(out[0].segments, 0);
 }
 
 TEST(Segments, UnknownImageIsRefused) {
