@@ -39,6 +39,8 @@ bench: build bench-deps
 	  --benchmark_out_format=json
 	$(BUILD)/bench/object_systems_benchmark --benchmark_out=$(BUILD)/bench/object_systems.json \
 	  --benchmark_out_format=json
+	$(BUILD)/bench/sensor_benchmark --benchmark_out=$(BUILD)/bench/sensor.json \
+	  --benchmark_out_format=json
 	UNIAT=$(UNIAT) BUILD=$(BUILD) scripts/bench-bal.sh
 
 clean:
