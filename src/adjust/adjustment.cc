@@ -175,7 +175,8 @@ class TableManager final : public ceres::EvaluationCallback {
   TableManager(Block* block, ParameterSpace* space, bool universal)
       : block_(block), space_(space), universal_(universal),
         tables_(block->images.size()), boxes_(block->images.size()),
-        exact_(block->images.size(), false), choices_(block->images.size()),
+        exact_(block->images.size(), false), footprints_(block->images.size(), models::Box::Empty()),
+        footprint_known_(block->images.size(), false), choices_(block->images.size()),
         chosen_(block->images.size(), false), residuals_(block->images.size()),
         observed_(block->images.size()) {
     for (const Observation& o : block->observations) observed_[o.image].push_back(o.point);
@@ -211,7 +212,7 @@ class TableManager final : public ceres::EvaluationCallback {
       }
       if (tables_[j].direct()) continue;  // the chain itself: nothing to rebuild
       const bool left = !exact_[j] && PointsLeftBox(j);
-      if (changed[j] && !left && tables_[j].num_segments() > 1) {
+      if (changed[j] && !left && tables_[j].num_segments() >= 1) {
         // Same split structure, re-formed and re-verified: the observations
         // keep their sticky segments (DESIGN.md "Segment faces").
         models::SegmentTableOptions options = block_->table_options;
@@ -263,13 +264,17 @@ class TableManager final : public ceres::EvaluationCallback {
     const Camera& camera = block_->cameras[image.camera];
     models::Box box = models::Box::Empty();
     for (int p : observed_[j]) box.Extend(block_->points[p].Xbar);
-    if (camera.has_extent) {
-      models::Box footprint;
+    // The footprint at the start values (it projects every point of the
+    // block: too dear for every rebuild); the observed points' box keeps
+    // the table over them as they move.
+    if (camera.has_extent && !footprint_known_[j]) {
       std::string ignored;
-      if (ImageFootprint(*block_, j, &footprint, &ignored)) {
-        box.Extend(footprint.lo);
-        box.Extend(footprint.hi);
-      }
+      footprint_known_[j] = true;
+      if (!ImageFootprint(*block_, j, &footprints_[j], &ignored)) footprints_[j] = models::Box::Empty();
+    }
+    if (!footprints_[j].IsEmpty()) {
+      box.Extend(footprints_[j].lo);
+      box.Extend(footprints_[j].hi);
     }
     if (box.IsEmpty()) {
       *error = "image " + image.id + ": no observed point and no format to build a table over";
@@ -322,6 +327,8 @@ class TableManager final : public ceres::EvaluationCallback {
   std::vector<models::SegmentTable> tables_;
   std::vector<models::Box> boxes_;
   std::vector<bool> exact_;
+  std::vector<models::Box> footprints_;  // at the start values (empty: none)
+  std::vector<bool> footprint_known_;
   std::vector<models::EvaluationChoice> choices_;  // per image, made at its first build
   std::vector<bool> chosen_;
   std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)

@@ -20,9 +20,16 @@ ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options
   models::SegmentTable chosen, candidate;
   const std::vector<Eigen::Vector3d>& points = observed[i];
   if (!models::ChooseEvaluation(image.chain, s.box, points, static_cast<int>(points.size()),
-                                choice_options, &chosen, &s.choice, &s.error, &candidate)) {
+                                choice_options, &chosen, &s.choice, &s.error)) {
     s.error = "image " + image.id + ": " + s.error;
     return s;
+  }
+  // The table at the tolerance, whatever the choice (within max_segments).
+  std::string ignored;
+  if (block.evaluation_mode != models::EvaluationMode::kDirect &&
+      !models::SegmentTable::Build(image.chain, s.box, choice_options.table, &candidate,
+                                   &ignored)) {
+    candidate = models::SegmentTable();
   }
   s.segments = candidate.num_segments();
   if (s.segments > 0) {

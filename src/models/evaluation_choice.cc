@@ -1,6 +1,7 @@
 #include "models/evaluation_choice.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -15,7 +16,7 @@ double Seconds(Clock::time_point since) {
 }
 
 // Nanoseconds per call of `f` over `points`: the fastest of `repeats` passes,
-// each pass at least ~1 ms long.
+// each pass at least ~0.25 ms long.
 template <class F>
 double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeats, F f) {
   if (points.empty()) return 0.0;
@@ -33,7 +34,7 @@ double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeat
       }
       calls += static_cast<long>(points.size());
       elapsed = Seconds(start);
-    } while (elapsed < 1e-3);
+    } while (elapsed < 2.5e-4);
     best = std::min(best, 1e9 * elapsed / static_cast<double>(calls));
   }
   return best;
@@ -100,8 +101,26 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
     return true;
   }
   SegmentTableOptions table_options = options.table;
+  std::vector<Eigen::Vector3d> samples;
+  const double evaluations =
+      std::max(1.0, static_cast<double>(std::max(observations, 1)) *
+                        std::max(1, options.evaluations_per_observation));
+  const double samples_per_segment = 27.0 + options.table.random_samples;
   if (options.mode == EvaluationMode::kAuto) {
-    table_options.max_segments = std::min(table_options.max_segments, options.auto_max_segments);
+    // The chain's cost first: it bounds the table worth building. A segment
+    // costs ~3 chain evaluations per sample to build; a lookup at least
+    // kLookupFloor_ns; a table of n segments can pay only if
+    //   2·kLookupFloor_ns + n·samples·3·t_direct / evaluations < t_direct.
+    constexpr double kLookupFloor_ns = 20.0;
+    samples = TimingPoints(box, points, options.table.seed);
+    choice->direct_ns = NanosecondsPerCall(
+        samples, options.timing_repeats,
+        [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
+    const double budget = evaluations * (choice->direct_ns - 2.0 * kLookupFloor_ns) /
+                          (3.0 * samples_per_segment * std::max(choice->direct_ns, 1e-3));
+    const int most = static_cast<int>(std::clamp(budget, 1.0, 1e9));
+    table_options.max_segments =
+        std::min({table_options.max_segments, options.auto_max_segments, most});
   }
   SegmentTable built;
   const auto start = Clock::now();
@@ -135,29 +154,23 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   }
   if (!formed || !built.stats().met_tolerance) {
     *table = SegmentTable::Direct(box);
-    choice->reason = formed ? Format("tolerance not met within %.0f segments: direct",
+    choice->reason = formed ? Format("tolerance not met within %.0f segments (what could pay): "
+                                     "direct",
                                      static_cast<double>(table_options.max_segments))
                             : "no table could be formed: direct";
     return true;
   }
-  const std::vector<Eigen::Vector3d> samples = TimingPoints(box, points, options.table.seed);
   choice->table_ns = NanosecondsPerCall(samples, options.timing_repeats,
                                         [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
                                           Eigen::Vector2d xp;
                                           if (built.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
                                         });
-  choice->direct_ns = NanosecondsPerCall(
-      samples, options.timing_repeats,
-      [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
   // The residual evaluates the chain at the point for its parameter
   // Jacobian in any case: a table saves only on the value-only evaluations
   // (about half of them), and costs its build (its rigorous evaluations, ~3
   // chain evaluations each with the second-order ones at segment centres),
   // spread over the observations' evaluations. Both sides are measured here
   // and now, so their ratio does not depend on the machine's load.
-  const double evaluations =
-      std::max(1.0, static_cast<double>(std::max(observations, 1)) *
-                        std::max(1, options.evaluations_per_observation));
   const double build_ns = 3.0 * built.stats().rigorous_evaluations * choice->direct_ns;
   const double table_cost_ns = 2.0 * choice->table_ns + build_ns / evaluations;
   if (table_cost_ns < choice->direct_ns) {

@@ -8,9 +8,12 @@
 // kAuto decides by cost, measured on this machine:
 //   - a form that is exact with one segment (affine U, frame-like F: R = 0)
 //     is always tabulated — one segment, no error, cheaper than the chain;
-//   - otherwise a table is built with at most `auto_max_segments` segments
-//     (past ~2000 segments, ~0.5 MB, lookups leave the cache); if it cannot
-//     meet the tolerance within them, the chain is evaluated directly;
+//   - otherwise the chain's cost t_direct is timed first, and a table is
+//     built with at most as many segments as could pay for themselves (a
+//     segment costs ~3·t_direct per verification sample; see below) and at
+//     most `auto_max_segments` (past ~2000 segments, ~0.5 MB, lookups leave
+//     the cache); if it cannot meet the tolerance within them, the chain is
+//     evaluated directly;
 //   - else the cost per evaluation of the table (lookup + form) and of the
 //     chain are timed over the points, and the table is chosen if
 //       2·t_table + t_build / (observations · evaluations_per_observation) < t_direct,

@@ -10,6 +10,7 @@
 
 #include "models/curvature_refraction_transform.h"
 #include "models/frame_model.h"
+#include "models/map_projection_transform.h"
 #include "models/rotation.h"
 
 namespace uniat::models {
@@ -114,21 +115,54 @@ TEST(EvaluationChoice, AutoGoesDirectWhereTheTableCannotMeetTheTolerance) {
   EXPECT_LE(candidate.num_segments(), 4);
 }
 
-TEST(EvaluationChoice, AutoTimesBothAndAmortisesTheBuild) {
+// One observation: no table can pay for its build; the budget is one
+// segment, which this chain's tolerance needs more than: direct, with only
+// the chain timed.
+TEST(EvaluationChoice, AutoBuildsOnlyWhatCouldPay) {
   const ImageChain chain = CurvRefChain();
   const Box box = Footprint(chain);
   EvaluationChoiceOptions options;
   SegmentTable table;
   EvaluationChoice choice;
   std::string error;
-  // One observation: the build cannot pay for itself.
   ASSERT_TRUE(ChooseEvaluation(chain, box, {box.centre()}, 1, options, &table, &choice, &error))
       << error;
-  EXPECT_GT(choice.table_ns, 0.0);
   EXPECT_GT(choice.direct_ns, 0.0);
-  EXPECT_GT(choice.build_seconds, 0.0);
+  EXPECT_EQ(choice.segments, 1) << "the budget of one observation";
   EXPECT_FALSE(choice.table) << choice.reason;
   EXPECT_TRUE(table.direct());
+}
+
+// A map projection (GeographicLib, ~0.5 µs) over an aerial image: one
+// segment meets 1e-3 px, both are timed, and the table wins by far.
+TEST(EvaluationChoice, AutoTabulatesAMapProjection) {
+  double lat0, lon0;
+  ASSERT_TRUE(UtmToGeodetic(33, true, 680000.0, 5320000.0, &lat0, &lon0));
+  std::shared_ptr<const ObjectTransform> utm = MakeUtmTransform();
+  double q[4];
+  QuaternionFromOmegaPhiKappa(0.01, -0.02, 0.3, q);
+  ImageChain chain({{utm, {33.0, 1.0, lat0, lon0, 0.0}}},
+                   {std::make_shared<FrameModel>(),
+                    {100.0, -50.0, 4800.0, q[0], q[1], q[2], q[3], 16666.7, 0.0, 0.0}},
+                   {});
+  std::string error;
+  ASSERT_TRUE(chain.Check(&error)) << error;
+  Box box;
+  ASSERT_TRUE(FootprintBox(chain, Eigen::Vector4d(-5500, -3750, 5500, 3750), 200.0, 500.0,
+                           Eigen::Vector3d(680000.0, 5320000.0, 300.0), &box));
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 100; ++i) {
+    points.push_back(box.lo + (box.hi - box.lo).cwiseProduct(
+                                  Eigen::Vector3d((i % 10 + 0.5) / 10, (i / 10 + 0.5) / 10, 0.5)));
+  }
+  SegmentTable table;
+  EvaluationChoice choice;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, points, 100, {}, &table, &choice, &error)) << error;
+  EXPECT_TRUE(choice.table) << choice.reason;
+  EXPECT_FALSE(choice.exact);
+  EXPECT_EQ(table.num_segments(), 1);
+  EXPECT_GT(choice.table_ns, 0.0);
+  EXPECT_GT(choice.direct_ns, 5.0 * choice.table_ns);
 }
 
 TEST(EvaluationChoice, RequiredTableOverAnEmptyBoxFails) {
