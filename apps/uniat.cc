@@ -4,7 +4,7 @@
 //   uniat compare PROJECT [--grid=N] [--json=FILE]
 //   uniat models [--plugin=PATH]
 //   uniat adjust PROJECT --out=DIR [solver flags]
-//   uniat simulate frame-block|utm-block|two-media|cylinder --out=DIR [--seed=N]
+//   uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair --out=DIR [--seed=N]
 //   uniat segments PROJECT [--image=ID] [--evaluation=...] [--json=FILE]
 
 #include <chrono>
@@ -26,6 +26,7 @@
 #include "adjust/segments.h"
 #include "adjust/simulate.h"
 #include "adjust/simulate_object_systems.h"
+#include "adjust/simulate_satellite.h"
 #include "io/atomic_file.h"
 #include "io/bal.h"
 #include "io/colmap.h"
@@ -83,7 +84,7 @@ constexpr const char* kUsage =
     "  uniat convert INPUT --input_format=project|bal|colmap --output_format=project|bal|colmap\n"
     "                --out=PATH\n"
     "      between uniat projects, BAL problems and COLMAP text models\n"
-    "  uniat simulate frame-block|utm-block|two-media|cylinder --out=DIR [--seed=N]\n"
+    "  uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair --out=DIR [--seed=N]\n"
     "      a synthetic block with its truth (data/synthetic/<kind> are seed defaults)\n"
     "  uniat segments PROJECT [--image=ID] [--evaluation=auto|table|direct] [--json=FILE]\n"
     "      per image: the segment table (count, sizes, error at unsampled points) and\n"
@@ -369,7 +370,7 @@ int RunAdjust(const std::string& project_path) {
   return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
 }
 
-constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder";
+constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder, pushbroom-pair";
 
 int RunSimulate(const std::string& kind) {
   if (FLAGS_out.empty()) return Fail("simulate: --out=DIR is required");
@@ -391,6 +392,14 @@ int RunSimulate(const std::string& kind) {
     uniat::adjust::CylinderBlockOptions options;
     if (IsSet("seed")) options.seed = seed;
     sim = uniat::adjust::SimulateCylinderBlock(options);
+  } else if (kind == "pushbroom-pair") {
+    // Project files carry no priors on pushbroom coefficients: the ephemeris
+    // (C0 C1) is fixed at its noisy values, the attitude adjusted.
+    uniat::adjust::PushbroomPairOptions options;
+    options.ephemeris_priors = false;
+    options.fix_ephemeris = true;
+    if (IsSet("seed")) options.seed = seed;
+    sim = uniat::adjust::SimulatePushbroomPair(options);
   } else {
     return Fail("simulate: unknown block '" + kind + "' (" + kSimulateKinds + ")");
   }

@@ -37,6 +37,7 @@ add_library(uniat_adjust
   adjust/adjustment.cc
   adjust/simulate.cc
   adjust/simulate_object_systems.cc
+  adjust/simulate_satellite.cc
   adjust/simulate_convergent.cc
   adjust/universal_residual.cc
   adjust/rigorous_frame_residual.cc

@@ -75,7 +75,8 @@ target_compile_definitions(io_dg_metadata_test PRIVATE
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
 foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
-             parameter_space_test simulate_test simulate_object_systems_test)
+             parameter_space_test simulate_test simulate_object_systems_test
+             simulate_satellite_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -314,7 +315,8 @@ uniat_cli_files_test(adjust_frame_block
 # The shipped object-system blocks, adjusted as shipped: UTM and cylinder
 # (developed coordinates) also write their points as cartesian x = U(X̄);
 # two-media's object system is cartesian already (U bends rays, not axes).
-foreach(kind utm-block two-media cylinder)
+# pushbroom-pair: satellite images in UTM (data/synthetic/pushbroom-pair/README.md).
+foreach(kind utm-block two-media cylinder pushbroom-pair)
   set(out "${UNIAT_CLI_OUT}/adjust_${kind}")
   if(kind STREQUAL "two-media")
     uniat_cli_in("${out}" "${UNIAT_CLI_ADJUST_FILES}" files)
@@ -335,7 +337,7 @@ foreach(kind utm-block two-media cylinder)
 endforeach()
 uniat_cli_test(simulate_unknown_kind
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
-         "STDERR_REGEX_1=^uniat: simulate: unknown block 'moon' \\(frame-block, utm-block, two-media, cylinder\\)"
+         "STDERR_REGEX_1=^uniat: simulate: unknown block 'moon' \\(frame-block, utm-block, two-media, cylinder, pushbroom-pair\\)"
   ARGS simulate moon "--out=${UNIAT_CLI_OUT}/moon")
 
 # BAL: adjust it directly, and convert bal -> project -> bal.

@@ -38,6 +38,49 @@ void ImageRow(std::ostream& out, const adjust::Image& image, bool with_camera,
       << opk[2] / kDeg << "\n";
 }
 
+// Whether the image table ('id camera X0 Y0 Z0 omega phi kappa') can carry
+// the image: its taking model has X0 Y0 Z0 and a rotation (qw qx qy qz or
+// omega phi kappa) and no other image-scope parameter.
+bool FitsImageTable(const adjust::Image& image) {
+  const models::TakingModel& F = *image.chain.F().model;
+  const bool quaternion = F.ParamIndex("qw") >= 0 && F.ParamIndex("qx") >= 0 &&
+                          F.ParamIndex("qy") >= 0 && F.ParamIndex("qz") >= 0;
+  const bool angles = F.ParamIndex("omega") >= 0 && F.ParamIndex("phi") >= 0 && F.ParamIndex("kappa") >= 0;
+  if (F.ParamIndex("X0") < 0 || F.ParamIndex("Y0") < 0 || F.ParamIndex("Z0") < 0 || !(quaternion || angles)) {
+    return false;
+  }
+  for (const auto& info : F.params_info()) {
+    if (info.scope == models::ParamScope::kCamera) continue;
+    static const char* kTable[] = {"X0", "Y0", "Z0", "qw", "qx", "qy", "qz", "omega", "phi", "kappa"};
+    bool in_table = false;
+    for (const char* name : kTable) in_table = in_table || info.name == name;
+    if (!in_table) return false;
+  }
+  return true;
+}
+
+// An image inline: all of F's image-scope parameters, the centre in X̄ (as
+// files give it), angles (unit "rad") in degrees (the project's angle_unit).
+nlohmann::json ImageJson(const adjust::Image& image, const adjust::Block& block, bool with_camera) {
+  const auto& F = image.chain.F();
+  std::vector<double> values = F.params;
+  if (!models::CentresAreCartesian(image.chain.U())) {
+    F.model->SetProjectionCentre(values.data(), adjust::ObjectCentre(image));
+  }
+  nlohmann::json params = nlohmann::json::object();
+  const auto& info = F.model->params_info();
+  for (size_t i = 0; i < info.size(); ++i) {
+    if (info[i].scope == models::ParamScope::kCamera) continue;
+    params[info[i].name] = info[i].unit == "rad" ? values[i] / kDeg : values[i];
+  }
+  nlohmann::json im = {{"id", image.id}};
+  if (with_camera) im["camera"] = block.cameras[image.camera].id;
+  im["params"] = params;
+  if (!image.freedom.free.empty()) im["free"] = image.freedom.free;
+  if (!image.freedom.fixed.empty()) im["fixed"] = image.freedom.fixed;
+  return im;
+}
+
 nlohmann::json CameraJson(const adjust::Block& block, int c) {
   nlohmann::json cam;
   const adjust::Camera& camera = block.cameras[c];
@@ -119,31 +162,17 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
     cameras.push_back(cam);
   }
   project["cameras"] = cameras;
-  // Images as a table, or inline when some carry free/fixed lists (the
-  // table has no column for them).
-  bool image_freedom = false;
+  // Images as a table, or inline when some carry free/fixed lists or have
+  // parameters the table has no column for (a pushbroom's orbit and
+  // attitude polynomials, ...).
+  bool inline_images = false;
   for (const auto& image : block.images) {
-    image_freedom = image_freedom || !image.freedom.free.empty() || !image.freedom.fixed.empty();
+    inline_images = inline_images || !image.freedom.free.empty() || !image.freedom.fixed.empty() ||
+                    !FitsImageTable(image);
   }
-  if (image_freedom) {
+  if (inline_images) {
     nlohmann::json images = nlohmann::json::array();
-    for (const auto& image : block.images) {
-      const auto& F = image.chain.F();
-      // The centre as files give it (X̄): F's parameters with the centre moved.
-      std::vector<double> values = F.params;
-      if (!models::CentresAreCartesian(image.chain.U())) {
-        F.model->SetProjectionCentre(values.data(), adjust::ObjectCentre(image));
-      }
-      nlohmann::json params = nlohmann::json::object();
-      const auto& info = F.model->params_info();
-      for (size_t i = 0; i < info.size(); ++i) {
-        if (info[i].scope != models::ParamScope::kCamera) params[info[i].name] = values[i];
-      }
-      nlohmann::json im = {{"id", image.id}, {"camera", block.cameras[image.camera].id}, {"params", params}};
-      if (!image.freedom.free.empty()) im["free"] = image.freedom.free;
-      if (!image.freedom.fixed.empty()) im["fixed"] = image.freedom.fixed;
-      images.push_back(im);
-    }
+    for (const auto& image : block.images) images.push_back(ImageJson(image, block, true));
     project["images"] = images;
   } else {
     project["images"] = "images.txt";
@@ -197,7 +226,7 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   }
   if (has_control) project["control"] = "control.txt";
   if (has_gnss) project["gnss"] = "gnss.txt";
-  if (!image_freedom) WriteFileAtomically(Path(dir, "images.txt"), images.str());
+  if (!inline_images) WriteFileAtomically(Path(dir, "images.txt"), images.str());
   WriteFileAtomically(Path(dir, "points.txt"), points.str());
   WriteFileAtomically(Path(dir, "observations.txt"), observations.str());
   if (has_control) WriteFileAtomically(Path(dir, "control.txt"), control.str());
@@ -220,6 +249,17 @@ void WriteTruth(const std::string& dir, const adjust::Block& truth) {
   }
   nlohmann::json cameras = nlohmann::json::array();
   for (size_t c = 0; c < truth.cameras.size(); ++c) cameras.push_back(CameraJson(truth, static_cast<int>(c)));
+  // Images the table cannot carry (FitsImageTable): all their parameters in
+  // truth_images.json, as the project's inline images give them (centre in
+  // X̄, angles in degrees).
+  nlohmann::json inline_images = nlohmann::json::array();
+  for (const auto& image : truth.images) {
+    if (!FitsImageTable(image)) inline_images.push_back(ImageJson(image, truth, true));
+  }
+  if (!inline_images.empty()) {
+    nlohmann::json doc = {{"angle_unit", "deg"}, {"images", inline_images}};
+    WriteFileAtomically(Path(dir, "truth_images.json"), doc.dump(2) + "\n");
+  }
   WriteFileAtomically(Path(dir, "truth_images.txt"), images.str());
   WriteFileAtomically(Path(dir, "truth_points.txt"), points.str());
   WriteFileAtomically(Path(dir, "truth_cameras.json"), cameras.dump(2) + "\n");

@@ -21,10 +21,12 @@
 #include <nlohmann/json.hpp>
 
 #include "adjust/simulate.h"
+#include "adjust/simulate_satellite.h"
 #include "io/bal.h"
 #include "io/project.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
+#include "models/pushbroom_model.h"
 #include "models/rotation.h"
 
 namespace uniat::io {
@@ -268,6 +270,89 @@ TEST(WriteTruth, WritesTheTrueOrientationsPointsAndCameras) {
   EXPECT_EQ(cams[0]["params"]["c"].get<double>(), sim.truth.images[0].chain.F().params[7]);
   EXPECT_EQ(cams[0]["corrections"][0]["params"]["k1"].get<double>(),
             sim.truth.images[0].chain.G()[0].params[2]);
+}
+
+// Images whose taking model the table 'id camera X0 Y0 Z0 omega phi kappa'
+// cannot carry (a pushbroom: C0..C3, omega0..kappa2) are written inline with
+// all their image-scope parameters (C0 in X̄ like the table's centre, angles
+// in degrees), and come back with every parameter.
+TEST(WriteProject, PushbroomImagesAreWrittenInlineAndComeBack) {
+  adjust::PushbroomPairOptions options;
+  options.tie_points = 40;
+  options.ephemeris_priors = false;
+  options.fix_ephemeris = true;
+  options.frame_images = 2;  // a frame image in the same project: inline too
+  options.frame_tie_points = 10;
+  options.frame_check_points = 1;
+  const adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
+  const adjust::Block& a = sim.block;
+  ASSERT_EQ(a.images.size(), 4u);
+  ScopedTempDir dir;
+  WriteProject(dir.path(), a, sim.description);
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"control.txt", "gnss.txt", "observations.txt",
+                                                     "points.txt", "project.json"}))
+      << "no images.txt";
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir.File("project.json")));
+  ASSERT_TRUE(j["images"].is_array());
+  EXPECT_EQ(j["images"][0]["params"].size(), 21u) << "all image-scope pushbroom parameters";
+  EXPECT_FALSE(j["images"][0]["params"].contains("c")) << "c is the camera's";
+  EXPECT_NEAR(j["images"][0]["params"]["phi0"].get<double>(),
+              a.images[0].chain.F().params[models::PushbroomKernel::kPhi0] * 180.0 / M_PI, 1e-12)
+      << "angles in the project's degrees";
+  EXPECT_NEAR(j["images"][0]["params"]["C0x"].get<double>(), options.centre_easting_m, 6.0e5)
+      << "C0 in UTM like the points";
+
+  const Project p = ReadProject(dir.File("project.json"));
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.images.size(), a.images.size());
+  ASSERT_EQ(b.cameras.size(), 2u);
+  EXPECT_EQ(b.cameras[0].extent, a.cameras[0].extent);
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const adjust::Image& x = a.images[i];
+    const adjust::Image& y = b.images[i];
+    EXPECT_EQ(y.id, x.id);
+    EXPECT_EQ(y.chain.F().model->name(), x.chain.F().model->name());
+    EXPECT_EQ(y.freedom.fixed, x.freedom.fixed) << x.id;
+    const auto& fx = x.chain.F().params;
+    const auto& fy = y.chain.F().params;
+    ASSERT_EQ(fy.size(), fx.size());
+    for (size_t k = 0; k < fx.size(); ++k) {
+      // The centre goes x -> UTM -> x (GeographicLib, ~1e-9 m); angles
+      // rad -> deg -> rad; everything else is exact JSON.
+      EXPECT_NEAR(fy[k], fx[k], 1e-6 + 1e-14 * std::abs(fx[k])) << x.id << " parameter " << k;
+    }
+    // The same projections, to far below a pixel.
+    for (const adjust::Observation& o : a.observations) {
+      if (o.image != static_cast<int>(i)) continue;
+      Eigen::Vector2d px, py;
+      ASSERT_TRUE(x.chain.Project(a.points[o.point].Xbar, &px));
+      ASSERT_TRUE(y.chain.Project(a.points[o.point].Xbar, &py));  // (points.txt has 12 digits)
+      EXPECT_LT((px - py).norm(), 1e-5) << x.id;
+    }
+  }
+  EXPECT_EQ(b.observations.size(), a.observations.size());
+  EXPECT_EQ(b.param_priors.size(), a.param_priors.size()) << "the frames' GNSS";
+
+  // The truth: truth_images.json with every parameter of the pushbroom images.
+  ScopedTempDir truth_dir;
+  WriteTruth(truth_dir.path(), sim.truth);
+  const nlohmann::json t = nlohmann::json::parse(ReadTextFile(truth_dir.File("truth_images.json")));
+  ASSERT_EQ(t["images"].size(), 2u) << "the pushbroom images only (the frames fit the table)";
+  EXPECT_EQ(t["images"][1]["id"], sim.truth.images[1].id);
+  EXPECT_EQ(t["images"][1]["params"]["omega1"].get<double>(),
+            sim.truth.images[1].chain.F().params[models::PushbroomKernel::kOmega1])
+      << "rad/s: not converted";
+}
+
+// Priors on other parameters than X0 Y0 Z0 (a pushbroom's observed
+// ephemeris) have no table yet: refused, not dropped.
+TEST(WriteProject, RefusesEphemerisPriors) {
+  adjust::PushbroomPairOptions options;
+  options.tie_points = 20;
+  const adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
+  ASSERT_FALSE(sim.block.param_priors.empty());
+  ScopedTempDir dir;
+  EXPECT_THROW(WriteProject(dir.path(), sim.block, "priors"), std::runtime_error);
 }
 
 }  // namespace
