@@ -251,6 +251,8 @@ int RunSegments(const std::string& project_path) {
               << s.memory_bytes / 1024.0 << " | " << s.choice.max_error << " | "
               << s.unsampled.max_error << " | " << s.tolerance << " | " << s.unit << " | "
               << s.choice.table_ns << " | " << s.choice.direct_ns << " | " << s.choice.reason
+              << (s.box_from_points ? " (box: the observed points; the format misses the heights)"
+                                    : "")
               << " |";
         }
         std::cout << row.str() << std::endl;
@@ -268,6 +270,7 @@ int RunSegments(const std::string& project_path) {
                     {"evaluation", s.choice.table ? "table" : "direct"},
                     {"exact", s.choice.exact},
                     {"reason", s.choice.reason},
+                    {"box_from_points", s.box_from_points},
                     {"segments", s.segments},
                     {"smallest_segment", {s.smallest_segment[0], s.smallest_segment[1], s.smallest_segment[2]}},
                     {"largest_segment", {s.largest_segment[0], s.largest_segment[1], s.largest_segment[2]}},

@@ -63,15 +63,12 @@ bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* er
     return false;
   }
   Eigen::Vector3d seen = Eigen::Vector3d::Zero(), all = Eigen::Vector3d::Zero();
-  models::Box seen_box = models::Box::Empty();
   int n_seen = 0;
   for (const ObjectPoint& p : block.points) {
     all += p.Xbar;
     Eigen::Vector2d xp;
-    if (image.chain.Project(p.Xbar, &xp) && InExtent(camera.extent, xp) &&
-        image.chain.InFront(p.Xbar)) {
+    if (image.chain.Project(p.Xbar, &xp) && InExtent(camera.extent, xp)) {
       seen += p.Xbar;
-      seen_box.Extend(p.Xbar);
       ++n_seen;
     }
   }
@@ -83,25 +80,13 @@ bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* er
   } else {
     start = image.chain.eye();
   }
-  if (models::FootprintBox(image.chain, camera.extent, block.height_min, block.height_max, start,
-                           box)) {
-    return true;
+  if (!models::FootprintBox(image.chain, camera.extent, block.height_min, block.height_max, start,
+                            box)) {
+    *error = "image " + image.id +
+             ": cannot map its format onto the height range (does it see the block?)";
+    return false;
   }
-  // Close range and wide angle: the format's edge rays need not meet the
-  // height planes (a fisheye looks at the horizon, a convergent camera at a
-  // wall). The box of the block's points the image sees, enlarged by 10 %,
-  // stands in for the footprint.
-  if (n_seen >= 4) {
-    const Eigen::Vector3d margin =
-        (0.1 * seen_box.size()).cwiseMax(Eigen::Vector3d::Constant(1e-3 * (1.0 + seen_box.size().norm())));
-    box->lo = seen_box.lo - margin;
-    box->hi = seen_box.hi + margin;
-    return true;
-  }
-  *error = "image " + image.id +
-           ": cannot map its format onto the height range, and it sees fewer than 4 of the "
-           "block's points (does it see the block?)";
-  return false;
+  return true;
 }
 
 Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x) {

@@ -23,6 +23,7 @@ struct ImageSegments {
   std::string unit;        // observed unit of errors and tolerance
   double tolerance = 0.0;  // observed units
   models::Box box;         // the object-space box tabulated (footprint × heights)
+  bool box_from_points = false;  // the format missed the height planes: the observed points' box
   models::EvaluationChoice choice;  // what the adjustment would do, and why
   // The candidate table (if one could be formed):
   int segments = 0;

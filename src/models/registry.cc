@@ -96,7 +96,8 @@ void RegisterBuiltinModels(ModelRegistry* registry) {
   ok = ok && registry->AddTakingModel(
                  "frame", [] { return std::make_unique<FrameModel>(); }, &error);
   ok = ok && registry->AddTakingModel(
-                 "pushbroom", [] { return std::make_unique<PushbroomModel>(); }, &error);
+                 "pushbroom", [] { return std::make_unique<PushbroomModel>(/*ratio_form=*/true); },
+                 &error);
   ok = ok && registry->AddTakingModel("circular-orbit-pushbroom",
                                       MakeCircularOrbitPushbroomModel, &error);
   ok = ok && registry->AddTakingModel("polynomial-1", MakePolynomial1Model, &error);

@@ -78,7 +78,8 @@ TEST(Segments, CurvatureRefractionTableMeetsItsToleranceAtUnsampledPoints) {
 
 // Close range: a convergent camera's format edges need not meet the planes
 // of the third coordinate (here d, the offset from a cylinder's surface);
-// the box of the points the image sees stands in for its footprint.
+// the box of its observed points stands in for its footprint, as in the
+// adjustment.
 TEST(Segments, ConvergentImagesFallBackToTheBoxOfTheirPoints) {
   const SimulatedBlock sim = SimulateCylinderBlock(CylinderBlockOptions());
   SegmentsOptions options;
@@ -88,15 +89,12 @@ TEST(Segments, ConvergentImagesFallBackToTheBoxOfTheirPoints) {
   ASSERT_TRUE(DescribeSegments(sim.block, options, {}, &out, &error)) << error;
   ASSERT_EQ(out.size(), 1u);
   ASSERT_TRUE(out[0].ok()) << out[0].error;
+  EXPECT_TRUE(out[0].box_from_points);
   int inside = 0;
-  for (const ObjectPoint& p : sim.block.points) {
-    Eigen::Vector2d xp;
-    const Image& image = sim.block.images[5];
-    if (image.chain.Project(p.Xbar, &xp) && image.chain.InFront(p.Xbar) &&
-        std::abs(xp[0]) <= 3000.0 && std::abs(xp[1]) <= 2000.0) {
-      EXPECT_TRUE(out[0].box.Contains(p.Xbar)) << p.id;
-      ++inside;
-    }
+  for (const Observation& o : sim.block.observations) {
+    if (o.image != 5) continue;
+    EXPECT_TRUE(out[0].box.Contains(sim.block.points[o.point].Xbar)) << sim.block.points[o.point].id;
+    ++inside;
   }
   EXPECT_GE(inside, 4);
   EXPECT_GT(out[0].segments, 0);
