@@ -1,5 +1,6 @@
 #include "io/project.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -9,9 +10,11 @@
 
 #include "io/json_document.h"
 #include "io/read_error.h"
+#include "io/rpc_file.h"
 #include "io/text_table.h"
 #include "models/chain.h"
 #include "models/rotation.h"
+#include "models/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -267,7 +270,34 @@ struct ImageSpec {
   std::string file;  // table file, for tabulated images
   int line = 0;
   adjust::ParamFreedom freedom;
+  // "rpc_file": the resolved path, and the image format it implies in
+  // (line, sample): the file's image size, else LINE_OFF ± LINE_SCALE,
+  // SAMP_OFF ± SAMP_SCALE (the fitted domain).
+  std::string rpc_file;
+  Eigen::Vector4d rpc_extent = Eigen::Vector4d::Zero();
 };
+
+bool IsRpcModel(const models::TakingModel& F) {
+  return F.name() == "rpc" || F.name() == "rpc-affine";
+}
+
+// The 90 RPC numbers of an image's "rpc_file" as given parameters (the six
+// bias terms stay with "params"), and the format the file implies.
+void ReadImageRpc(const std::string& path, const models::TakingModel& F, ImageSpec* s) {
+  const RpcFile rpc = ReadRpcFile(path);  // ReadError "file:line: ..." passes through
+  const std::vector<double> values = RpcModelParams(rpc);
+  for (int q = models::RpcKernel::kNumBiasParams; q < models::RpcKernel::kNumParams; ++q) {
+    s->given[F.params_info()[q].name] = values[q];
+  }
+  s->rpc_file = path;
+  if (rpc.image_rows > 0 && rpc.image_cols > 0) {
+    s->rpc_extent = Eigen::Vector4d(0.0, 0.0, rpc.image_rows - 1.0, rpc.image_cols - 1.0);
+  } else {
+    const double ls = std::abs(rpc.line_scale), ss = std::abs(rpc.samp_scale);
+    s->rpc_extent = Eigen::Vector4d(rpc.line_off - ls, rpc.samp_off - ss, rpc.line_off + ls,
+                                    rpc.samp_off + ss);
+  }
+}
 
 std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
                                       const std::map<std::string, CameraSpec>& cameras,
@@ -304,7 +334,7 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
     const std::string ptr = "/images/" + std::to_string(i);
     const json& im = images[i];
     if (!im.is_object()) doc.Fail(ptr, "an image must be an object");
-    CheckKeys(doc, im, ptr, {"id", "camera", "params", "free", "fixed"}, "image");
+    CheckKeys(doc, im, ptr, {"id", "camera", "params", "free", "fixed", "rpc_file"}, "image");
     ImageSpec s;
     s.id = String(doc, im, ptr, "id");
     s.camera = String(doc, im, ptr, "camera");
@@ -313,7 +343,26 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
     if (cam == cameras.end()) {
       doc.Fail(ptr + "/camera", "image '" + s.id + "': unknown camera '" + s.camera + "'");
     }
-    s.given = ReadParams(doc, im, ptr, *cam->second.F, unit, HasQuaternion(*cam->second.F));
+    // An RPC image: its 96 parameters are the file's 90 RPC numbers and the
+    // six bias terms (defaults, or the camera's and image's "params").
+    if (im.contains("rpc_file")) {
+      const std::string rptr = ptr + "/rpc_file";
+      if (!IsRpcModel(*cam->second.F)) {
+        doc.Fail(rptr, "image '" + s.id + "': rpc_file needs an rpc or rpc-affine camera");
+      }
+      if (!im["rpc_file"].is_string() || im["rpc_file"].get<std::string>().empty()) {
+        doc.Fail(rptr, "\"rpc_file\" must name an RPC file");
+      }
+      const std::string path = Resolve(doc.path(), im["rpc_file"].get<std::string>());
+      if (!std::filesystem::is_regular_file(path)) {
+        doc.Fail(rptr, "image '" + s.id + "': cannot open the RPC file '" + path + "'");
+      }
+      ReadImageRpc(path, *cam->second.F, &s);
+    }
+    for (const auto& [name, v] :
+         ReadParams(doc, im, ptr, *cam->second.F, unit, HasQuaternion(*cam->second.F))) {
+      s.given[name] = v;  // "params" override the file
+    }
     s.freedom = ReadFreedom(doc, im, ptr, {cam->second.F.get()});
     out.push_back(s);
   }
@@ -424,6 +473,35 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   // Block-dependent defaults of U (a tangent point at the block centre, a
   // radius at its latitude, a refraction constant for its flying height).
   const std::vector<ImageSpec> image_specs = ReadImageSpecs(doc, root, cameras, unit);
+  // RPC cameras: px only; an extent not given is the union of its images'
+  // RPC formats (each image's from its file).
+  for (auto& [id, spec] : cameras) {
+    if (!IsRpcModel(*spec.F)) continue;
+    if (spec.camera.unit != "px") {
+      doc.Fail(spec.ptr + "/unit", "an " + spec.F->name() + " camera measures in px, not '" +
+                                       spec.camera.unit + "'");
+    }
+    if (spec.camera.has_extent) continue;
+    bool any = false;
+    Eigen::Vector4d e = Eigen::Vector4d::Zero();
+    for (const ImageSpec& s : image_specs) {
+      if (s.camera != id || s.rpc_file.empty()) continue;
+      if (!any) {
+        e = s.rpc_extent;
+      } else {
+        e.head<2>() = e.head<2>().cwiseMin(s.rpc_extent.head<2>());
+        e.tail<2>() = e.tail<2>().cwiseMax(s.rpc_extent.tail<2>());
+      }
+      any = true;
+    }
+    if (!any || !(e[2] > e[0] && e[3] > e[1])) continue;
+    spec.camera.has_extent = true;
+    spec.camera.extent = e;
+    block.cameras[block.FindCamera(id)] = spec.camera;
+  }
+  for (const ImageSpec& s : image_specs) {
+    if (!s.rpc_file.empty()) project.input_files.push_back(s.rpc_file);
+  }
   models::BlockSummary summary;
   if (!block.points.empty()) {
     Eigen::Vector3d lo = block.points[0].Xbar, hi = lo;
@@ -467,8 +545,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       if (!stage.model->Evaluate(stage.params.data(), nullptr, v, models::Order::kFirst, &d)) {
         throw ReadError(point_file, point_lines[i], "point '" + block.points[i].id + "': " + why);
       }
-      const double scale = d.U_X.cwiseAbs().maxCoeff();
-      if (!(std::abs(d.U_X.determinant()) > 1e-12 * scale * scale * scale)) {
+      // Scale-free (Hadamard's ratio): the object axes need not share a
+      // unit (degrees and metres).
+      const double volume = d.U_X.col(0).norm() * d.U_X.col(1).norm() * d.U_X.col(2).norm();
+      if (!(std::abs(d.U_X.determinant()) > 1e-9 * volume)) {
         throw ReadError(point_file, point_lines[i],
                         "point '" + block.points[i].id + "': the object system '" +
                             stage.model->name() +
@@ -494,6 +574,17 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     };
     if (!image_ids.insert(s.id).second) fail("duplicate image id '" + s.id + "'");
     const CameraSpec& cam = cameras.at(s.camera);
+    if (IsRpcModel(*cam.F) && s.rpc_file.empty()) {
+      // Without a file every RPC number must be given (a table image has none).
+      for (int q = models::RpcKernel::kNumBiasParams; q < models::RpcKernel::kNumParams; ++q) {
+        const std::string& name = cam.F->params_info()[q].name;
+        if (!s.given.count(name) && !cam.F_given.count(name)) {
+          fail("image '" + s.id + "': an " + cam.F->name() +
+               " camera's image needs \"rpc_file\" (or all 90 RPC numbers in \"params\"; "
+               "missing " + name + ")");
+        }
+      }
+    }
     // The image's own rotation (either form) replaces a camera-level one
     // entirely; both forms at one level are refused by ResolveParams.
     const char* kRotationNames[7] = {"omega", "phi", "kappa", "qw", "qx", "qy", "qz"};
@@ -530,6 +621,23 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     }
     adjust::Image image;
     image.freedom = s.freedom;
+    if (IsRpcModel(*cam.F)) {
+      // The bias terms are image-scope: a camera's "free"/"fixed" naming them
+      // applies to each of its images (unless the image's own lists name them),
+      // so that one list turns the bias model on or off for all of them.
+      auto listed = [&](const std::string& n) {
+        for (const auto* l : {&s.freedom.free, &s.freedom.fixed}) {
+          if (std::find(l->begin(), l->end(), n) != l->end()) return true;
+        }
+        return false;
+      };
+      for (const std::string& n : cam.camera.freedom.free) {
+        if (!listed(n)) image.freedom.free.push_back(n);
+      }
+      for (const std::string& n : cam.camera.freedom.fixed) {
+        if (!listed(n)) image.freedom.fixed.push_back(n);
+      }
+    }
     image.id = s.id;
     image.camera = block.FindCamera(s.camera);
     image.chain = models::ImageChain(U, F, G);

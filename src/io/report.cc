@@ -10,6 +10,7 @@
 #include "io/atomic_file.h"
 #include "models/chain.h"
 #include "models/rotation.h"
+#include "models/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -59,7 +60,58 @@ const char* KindName(adjust::PointKind kind) {
                                              : "tie";
 }
 
+bool HasRpcImage(const adjust::Block& block) {
+  for (const auto& image : block.images) {
+    if (dynamic_cast<const models::RpcModel*>(image.chain.F().model.get()) != nullptr) return true;
+  }
+  return false;
+}
+
+// The six bias terms of each RPC image (values; their σ are not in
+// AdjustResult, which reports σ only for centres and rotations).
+nlohmann::json RpcBiasJson(const adjust::Block& block) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& image : block.images) {
+    const auto& F = image.chain.F();
+    if (dynamic_cast<const models::RpcModel*>(F.model.get()) == nullptr) continue;
+    nlohmann::json row = {{"image", image.id}};
+    for (int q = 0; q < models::RpcKernel::kNumBiasParams; ++q) {
+      row[F.model->params_info()[q].name] = F.params[q];
+    }
+    out.push_back(row);
+  }
+  return out;
+}
+
 }  // namespace
+
+// The io layer knows the file formats, and the RPC's validity box is part of
+// the RPC file's meaning: the report asks the RPC class directly
+// (dynamic_cast) instead of widening the TakingModel interface for it.
+std::vector<std::string> RpcValidityWarnings(const adjust::Block& block, double margin) {
+  std::vector<std::string> out;
+  std::ostringstream text;
+  text << std::setprecision(3) << std::fixed;
+  for (const adjust::Observation& o : block.observations) {
+    const adjust::Image& image = block.images[o.image];
+    const auto* rpc = dynamic_cast<const models::RpcModel*>(image.chain.F().model.get());
+    if (rpc == nullptr) continue;
+    const adjust::ObjectPoint& point = block.points[o.point];
+    Eigen::Vector3d x;  // (lat deg, lon deg, h m), the RPC's input
+    if (!models::CentreToCartesian(image.chain.U(), point.Xbar, &x)) continue;
+    const double* params = image.chain.F().params.data();
+    if (models::RpcModel::InValidityBox(params, x, margin)) continue;
+    const Eigen::Vector3d u = models::RpcModel::Normalised(params, x);
+    int worst = 0;
+    u.cwiseAbs().maxCoeff(&worst);
+    text.str("");
+    text << "point " << point.id << " lies outside image " << image.id
+         << "'s RPC validity box (|" << "PLH"[worst] << "| = " << std::abs(u[worst])
+         << "): extrapolated";
+    out.push_back(text.str());
+  }
+  return out;
+}
 
 // How far the block's object system is from the reference (null without one).
 nlohmann::json ReferenceJson(const Project& project) {
@@ -109,6 +161,7 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
                        {"normalized", r.observations[k].normalized.cwiseAbs().maxCoeff()}});
   }
   const auto& s = r.summary;
+  const std::vector<std::string> validity = RpcValidityWarnings(block);
   return json{
       {"uniat_report", 1},
       {"project", project.path},
@@ -116,6 +169,8 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"robustify", adjust::ToString(r.loss)},
       {"datum", r.datum},
       {"warnings", project.warnings},
+      {"rpc_validity_warnings", validity},
+      {"rpc_bias", RpcBiasJson(block)},
       {"sigma0", r.sigma0},
       {"redundancy", r.redundancy},
       {"observations", r.num_observations},
@@ -176,7 +231,12 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   md << "| iterations | " << static_cast<int>(r.summary.iterations.size()) - 1 << " ("
      << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
   md << "| time | " << r.seconds << " s |\n";
-  md << "| precision | " << r.covariance_message << " |\n\n";
+  md << "| precision | " << r.covariance_message << " |\n";
+  const std::vector<std::string> validity = RpcValidityWarnings(block);
+  if (HasRpcImage(block)) {
+    md << "| points outside an RPC validity box | " << validity.size() << " |\n";
+  }
+  md << "\n";
   md << "## Object system\n\n" << ObjectSystemText(BlockObjectSystem(block));
   if (!BlockObjectSystem(block).empty()) {
     md << " (adjusted parameters under \"Camera and object-system parameters\")";
@@ -204,6 +264,13 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
     md << "\n";
   }
 
+  if (!validity.empty()) {
+    md << "## Points outside an RPC validity box\n\n"
+       << "Normalised coordinates beyond ±(1 + " << kRpcValidityMargin
+       << "): the RPC is extrapolated there.\n\n";
+    for (const std::string& w : validity) md << "- " << w << "\n";
+    md << "\n";
+  }
   md << "## Check points\n\n";
   if (r.check_points.count == 0) {
     md << "No check points.\n\n";
@@ -224,6 +291,18 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
        << " | " << s.flagged << " | " << EvaluationText(r, j) << " | " << r.image_position_sigma[j][0] << " | "
        << r.image_position_sigma[j][1] << " | " << r.image_position_sigma[j][2] << " | " << sr[0]
        << " | " << sr[1] << " | " << sr[2] << " |\n";
+  }
+  if (HasRpcImage(block)) {
+    md << "\n## RPC bias (image space, px)\n\n| image | line_a0 | line_a_sample | line_a_line | "
+          "sample_b0 | sample_b_sample | sample_b_line |\n|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& row : RpcBiasJson(block)) {
+      md << "| " << row["image"].get<std::string>();
+      for (const char* n : {"line_a0", "line_a_sample", "line_a_line", "sample_b0",
+                            "sample_b_sample", "sample_b_line"}) {
+        md << " | " << row[n].get<double>();
+      }
+      md << " |\n";
+    }
   }
   md << "\n## Cameras\n\n| camera | images | observations | RMS (" << unit << ") |\n|---|---:|---:|---:|\n";
   for (const auto& c : r.cameras) {
@@ -305,7 +384,9 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
   std::ostringstream cartesian;
   cartesian << std::setprecision(12);
   if (cartesian_too) {
-    cartesian << "# uniat adjusted object points in the cartesian system x = U(X) (m)\n"
+    // (A geodetic-output U, utm-geodetic for an RPC block, gives lat lon in deg.)
+    cartesian << "# uniat adjusted object points in the cartesian system x = U(X) (m; lat lon "
+                 "in deg where U ends in geodetic coordinates)\n"
               << "# id x y z kind\n";
     for (const auto& p : block.points) {
       Eigen::Vector3d x;

@@ -28,6 +28,20 @@
 
 namespace uniat::io {
 
+// How far beyond the RPC validity box |P|, |L|, |H| <= 1 a point may lie
+// before the report warns (models::RpcModel::InValidityBox's margin).
+inline constexpr double kRpcValidityMargin = 0.1;
+
+// One line per observation of a point outside its RPC image's validity box
+// (normalised coordinates beyond ±(1 + margin)), at the points' current X̄:
+// "point P12 lies outside image 105's RPC validity box (|H| = 1.230):
+// extrapolated" (P latitude, L longitude, H height, the largest). Images of
+// other taking models give none. report.md lists them (and counts them in
+// its summary when the block has an RPC image); report.json has them as
+// "rpc_validity_warnings".
+std::vector<std::string> RpcValidityWarnings(const adjust::Block& block,
+                                             double margin = kRpcValidityMargin);
+
 nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
                           const adjust::AdjustResult& result);
 std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,

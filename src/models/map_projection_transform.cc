@@ -48,6 +48,15 @@ const GL::TransverseMercator& UnitTransverseMercator() {
 
 bool IsInteger(double v) { return std::isfinite(v) && v == std::floor(v); }
 
+// Kinds whose output x is geodetic (lat deg, lon deg, h m) instead of ENU.
+bool GeodeticOutput(MapProjectionKind kind) {
+  return kind == MapProjectionKind::kUtmGeodetic ||
+         kind == MapProjectionKind::kTransverseMercatorGeodetic;
+}
+bool UtmParamsKind(MapProjectionKind kind) {
+  return kind == MapProjectionKind::kUtm || kind == MapProjectionKind::kUtmGeodetic;
+}
+
 // ---------------------------------------------------------------------------
 // The grid (map projection) of a utm / transverse-mercator transform.
 struct Grid {
@@ -62,7 +71,7 @@ struct Grid {
 };
 
 bool MakeGrid(MapProjectionKind kind, const double* p, Grid* g) {
-  if (kind == MapProjectionKind::kUtm) {
+  if (UtmParamsKind(kind)) {
     const double zone = p[0], north = p[1];
     if (!IsInteger(zone) || zone < 0 || zone > 60) return false;
     if (!(north == 0.0 || north == 1.0)) return false;
@@ -264,12 +273,14 @@ std::vector<ParamInfo> MakeParams(MapProjectionKind kind) {
   std::vector<ParamInfo> p;
   switch (kind) {
     case MapProjectionKind::kUtm:
+    case MapProjectionKind::kUtmGeodetic:
       p = {{"zone", "1", -1.0, false, "UTM zone 1..60, 0 = UPS (integer; required)",
             ParamScope::kBlock},
            {"north", "1", 1.0, false, "1 = northern hemisphere (UPS: north pole), 0 = southern",
             ParamScope::kBlock}};
       break;
     case MapProjectionKind::kTransverseMercator:
+    case MapProjectionKind::kTransverseMercatorGeodetic:
       p = {{"lon_cm", "rad", 0.0, false, "central meridian", ParamScope::kBlock},
            {"k0", "1", 1.0, false, "scale on the central meridian", ParamScope::kBlock},
            {"false_easting", "m", 0.0, false, "easting of the central meridian",
@@ -282,8 +293,90 @@ std::vector<ParamInfo> MakeParams(MapProjectionKind kind) {
     case MapProjectionKind::kGeocentric:
       break;
   }
+  if (GeodeticOutput(kind)) return p;  // no tangent point: x is geodetic
   for (ParamInfo& info : TangentPointParams()) p.push_back(info);
   return p;
+}
+
+// Grid point X̄ = (E, N, h) -> x = (lat deg, lon deg, h m) and, if U_X is
+// given, its exact Jacobian. With the meridian convergence γ and point scale
+// k the ellipsoid displacement is east = (cos γ dE + sin γ dN)/k, north =
+// (−sin γ dE + cos γ dN)/k, and dφ = north/M, dλ = east/(N cos φ) (rad; the
+// height does not enter). The longitude is continued across ±180° from the
+// central meridian (lon_cm + AngDiff): x is smooth over a zone at the
+// antimeridian (the RPC wraps lon − LONG_OFF itself).
+void GridGeodeticPoint(const Grid& g, const Eigen::Vector3d& X, Eigen::Vector3d* x,
+                       Eigen::Matrix3d* U_X) {
+  double lat, lon, gamma, k;
+  GridReverse(g, X[0], X[1], &lat, &lon, &gamma, &k);
+  if (!g.ups) lon = g.lon_cm_deg + GL::Math::AngDiff(g.lon_cm_deg, lon);
+  if (x != nullptr) *x = Eigen::Vector3d(lat, lon, X[2]);
+  if (U_X == nullptr) return;
+  double sphi, cphi, sg, cg;
+  GL::Math::sincosd(lat, sphi, cphi);
+  GL::Math::sincosd(gamma, sg, cg);
+  const double lat_per = kDegPerRad / (k * MeridionalRadius(sphi));
+  const double lon_per = kDegPerRad / (k * PrimeVerticalRadius(sphi) * cphi);
+  *U_X << -sg * lat_per, cg * lat_per, 0.0,  //
+      cg * lon_per, sg * lon_per, 0.0,       //
+      0.0, 0.0, 1.0;
+}
+
+// The whole Evaluate of utm-geodetic / transverse-mercator-geodetic.
+bool EvaluateGridGeodetic(MapProjectionKind kind, const double* params, const Eigen::Vector3d& X,
+                          Order order, int num_params, TransformDerivatives* d) {
+  Grid g;
+  if (!MakeGrid(kind, params, &g)) return false;
+  const bool first = order != Order::kValue;
+  GridGeodeticPoint(g, X, &d->x, first ? &d->U_X : nullptr);
+  if (!d->x.allFinite()) return false;
+  if (!first) return true;
+  if (!d->U_X.allFinite()) return false;
+  d->U_p.setZero(3, num_params);
+  if (kind == MapProjectionKind::kTransverseMercatorGeodetic) {
+    // As for the ENU kind: (E, N) enter through x1 = (E − FE)/k0,
+    // y1 = (N − FN)/k0 + y1(lat_origin); lon = lon_cm + λ(x1, y1).
+    const double dE = X[0] - g.false_easting, dN = X[1] - g.false_northing, k0 = g.scale;
+    d->U_p(1, 0) = kDegPerRad;  // per rad of lon_cm
+    d->U_p.col(1) = -(d->U_X.col(0) * dE + d->U_X.col(1) * dN) / k0;
+    d->U_p.col(2) = -d->U_X.col(0);
+    d->U_p.col(3) = -d->U_X.col(1);
+    double k_origin = 1.0;
+    if (g.lat_origin_deg != 0.0) {
+      double xo, yo, gamma_o;
+      g.tm->Forward(g.lon_cm_deg, g.lat_origin_deg, g.lon_cm_deg, xo, yo, gamma_o, k_origin);
+    }
+    d->U_p.col(4) = d->U_X.col(1) * k0 * k_origin * MeridionalRadius(std::sin(params[4]));
+  }
+  d->U_eye.setZero();
+  if (order == Order::kFirst) return true;
+  // U_XX: the (E, N) block by Richardson-extrapolated central differences of
+  // the exact Jacobian (as for the ENU kinds); lat and lon do not depend on
+  // h and h = X̄3: every height row and column is 0.
+  for (auto& H : d->U_XX) H.setZero();
+  const double step = MapProjectionTransform::kHessianStep_m;
+  Eigen::Matrix3d D[2];
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Matrix3d Jp, Jm, Jp2, Jm2;
+    Eigen::Vector3d Xs = X;
+    Xs[i] = X[i] + step;
+    GridGeodeticPoint(g, Xs, nullptr, &Jp);
+    Xs[i] = X[i] - step;
+    GridGeodeticPoint(g, Xs, nullptr, &Jm);
+    Xs[i] = X[i] + 0.5 * step;
+    GridGeodeticPoint(g, Xs, nullptr, &Jp2);
+    Xs[i] = X[i] - 0.5 * step;
+    GridGeodeticPoint(g, Xs, nullptr, &Jm2);
+    D[i] = (4.0 * (Jp2 - Jm2) / step - (Jp - Jm) / (2.0 * step)) / 3.0;
+  }
+  if (!(D[0].allFinite() && D[1].allFinite())) return false;
+  for (int m = 0; m < 2; ++m) {
+    Eigen::Matrix3d& H = d->U_XX[m];
+    H(0, 0) = D[0](m, 0);
+    H(1, 1) = D[1](m, 1);
+    H(0, 1) = H(1, 0) = 0.5 * (D[0](m, 1) + D[1](m, 0));
+  }
+  return true;
 }
 
 
@@ -292,7 +385,7 @@ std::vector<ParamInfo> MakeParams(MapProjectionKind kind) {
 // ---------------------------------------------------------------------------
 MapProjectionTransform::MapProjectionTransform(MapProjectionKind kind)
     : kind_(kind), info_(MakeParams(kind)) {
-  tangent_offset_ = static_cast<int>(info_.size()) - 3;
+  tangent_offset_ = GeodeticOutput(kind) ? -1 : static_cast<int>(info_.size()) - 3;
 }
 
 std::string MapProjectionTransform::name() const {
@@ -305,6 +398,10 @@ std::string MapProjectionTransform::name() const {
       return "geodetic";
     case MapProjectionKind::kGeocentric:
       return "geocentric";
+    case MapProjectionKind::kUtmGeodetic:
+      return "utm-geodetic";
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return "transverse-mercator-geodetic";
   }
   return "";
 }
@@ -320,13 +417,18 @@ std::string MapProjectionTransform::description() const {
       return "geodetic (lat deg, lon deg, h) on WGS84 -> local ENU at the tangent point";
     case MapProjectionKind::kGeocentric:
       return "geocentric ECEF (X, Y, Z) on WGS84 -> local ENU at the tangent point";
+    case MapProjectionKind::kUtmGeodetic:
+      return "UTM/UPS (E, N, h) on WGS84 -> geodetic (lat deg, lon deg, h) (GeographicLib)";
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return "transverse Mercator (E, N, h) on WGS84 -> geodetic (lat deg, lon deg, h) "
+             "(GeographicLib)";
   }
   return "";
 }
 
 bool MapProjectionTransform::CheckParams(const double* p, std::string* error) const {
   const std::string model = name();
-  if (kind_ == MapProjectionKind::kUtm) {
+  if (UtmParamsKind(kind_)) {
     if (!IsInteger(p[0]) || p[0] < 0 || p[0] > 60) {
       *error = model + ": zone must be an integer 1..60 or 0 (UPS), got " + Format(p[0]);
       return false;
@@ -336,13 +438,15 @@ bool MapProjectionTransform::CheckParams(const double* p, std::string* error) co
                Format(p[1]);
       return false;
     }
-  } else if (kind_ == MapProjectionKind::kTransverseMercator) {
+  } else if (kind_ == MapProjectionKind::kTransverseMercator ||
+             kind_ == MapProjectionKind::kTransverseMercatorGeodetic) {
     if (!(std::isfinite(p[1]) && p[1] > 0)) {
       *error = model + ": k0 must be > 0, got " + Format(p[1]);
       return false;
     }
     if (!CheckLatitude(model, "lat_origin", p[4], error)) return false;
   }
+  if (tangent_offset_ < 0) return true;
   return CheckLatitude(model, "lat0", p[tangent_offset_], error);
 }
 
@@ -352,7 +456,9 @@ bool MapProjectionTransform::ToGeodetic(const double* params, const Eigen::Vecto
   double lat = 0.0, lon = 0.0, h = 0.0;
   switch (kind_) {
     case MapProjectionKind::kUtm:
-    case MapProjectionKind::kTransverseMercator: {
+    case MapProjectionKind::kTransverseMercator:
+    case MapProjectionKind::kUtmGeodetic:
+    case MapProjectionKind::kTransverseMercatorGeodetic: {
       Grid g;
       if (!MakeGrid(kind_, params, &g)) return false;
       double gamma, k;
@@ -379,6 +485,12 @@ bool MapProjectionTransform::ToGeodetic(const double* params, const Eigen::Vecto
 bool MapProjectionTransform::Apply(const double* params, const double* /*eye*/,
                                    const Eigen::Vector3d& X, Eigen::Vector3d* x) const {
   if (!X.allFinite()) return false;
+  if (GeodeticOutput(kind_)) {
+    Grid g;
+    if (!MakeGrid(kind_, params, &g)) return false;
+    GridGeodeticPoint(g, X, x, nullptr);
+    return x->allFinite();
+  }
   Origin o;
   if (!MakeOrigin(params + tangent_offset_, &o)) return false;
   switch (kind_) {
@@ -393,6 +505,9 @@ bool MapProjectionTransform::Apply(const double* params, const double* /*eye*/,
       if (std::abs(X[0]) > 90.0) return false;
       *x = LocalFromGeodetic(o, X[0], X[1], X[2]);
       break;
+    case MapProjectionKind::kUtmGeodetic:
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return false;  // geodetic output: handled above
     case MapProjectionKind::kGeocentric:
       *x = o.R0.transpose() * (X - o.P0);
       break;
@@ -404,6 +519,9 @@ bool MapProjectionTransform::Evaluate(const double* params, const double* /*eye*
                                       const Eigen::Vector3d& X, Order order,
                                       TransformDerivatives* d) const {
   if (!X.allFinite()) return false;
+  if (GeodeticOutput(kind_)) {
+    return EvaluateGridGeodetic(kind_, params, X, order, num_params(), d);
+  }
   Origin o;
   if (!MakeOrigin(params + tangent_offset_, &o)) return false;
   const bool first = order != Order::kValue;
@@ -433,6 +551,9 @@ bool MapProjectionTransform::Evaluate(const double* params, const double* /*eye*
       d->U_X = s.M_rot * A;
       break;
     }
+    case MapProjectionKind::kUtmGeodetic:
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return false;  // geodetic output: handled above
     case MapProjectionKind::kGeocentric:
       d->x = o.R0.transpose() * (X - o.P0);
       if (first) d->U_X = o.R0.transpose();
@@ -533,6 +654,9 @@ bool MapProjectionTransform::Evaluate(const double* params, const double* /*eye*
       }
       break;
     }
+    case MapProjectionKind::kUtmGeodetic:
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return false;  // geodetic output: handled above
     case MapProjectionKind::kGeocentric:
       break;  // affine
   }
@@ -542,6 +666,14 @@ bool MapProjectionTransform::Evaluate(const double* params, const double* /*eye*
 bool MapProjectionTransform::Inverse(const double* params, const double* /*eye*/,
                                      const Eigen::Vector3d& x, Eigen::Vector3d* Xbar) const {
   if (!x.allFinite()) return false;
+  if (GeodeticOutput(kind_)) {
+    Grid g;
+    if (!MakeGrid(kind_, params, &g) || std::abs(x[0]) > 90.0) return false;
+    double E, N;
+    GridForward(g, x[0], x[1], &E, &N);
+    *Xbar = Eigen::Vector3d(E, N, x[2]);
+    return Xbar->allFinite();
+  }
   Origin o;
   if (!MakeOrigin(params + tangent_offset_, &o)) return false;
   const Eigen::Vector3d P = o.P0 + o.R0 * x;
@@ -565,6 +697,9 @@ bool MapProjectionTransform::Inverse(const double* params, const double* /*eye*/
       // Longitude on the tangent point's side of the antimeridian.
       *Xbar = Eigen::Vector3d(lat, o.lon_deg + GL::Math::AngDiff(o.lon_deg, lon), h);
       break;
+    case MapProjectionKind::kUtmGeodetic:
+    case MapProjectionKind::kTransverseMercatorGeodetic:
+      return false;  // geodetic output: handled above
     case MapProjectionKind::kGeocentric:
       break;
   }
@@ -574,6 +709,7 @@ bool MapProjectionTransform::Inverse(const double* params, const double* /*eye*/
 void MapProjectionTransform::SetBlockDefaults(const Eigen::Vector3d& Xbar_centre,
                                               const std::vector<bool>& given,
                                               double* params) const {
+  if (tangent_offset_ < 0) return;  // geodetic output: no tangent point
   double lat, lon, h;
   if (!ToGeodetic(params, Xbar_centre, &lat, &lon, &h)) return;
   const double geodetic[3] = {lat, lon, h};
@@ -595,6 +731,12 @@ std::unique_ptr<ObjectTransform> MakeGeodeticTransform() {
 }
 std::unique_ptr<ObjectTransform> MakeGeocentricTransform() {
   return std::make_unique<MapProjectionTransform>(MapProjectionKind::kGeocentric);
+}
+std::unique_ptr<ObjectTransform> MakeUtmGeodeticTransform() {
+  return std::make_unique<MapProjectionTransform>(MapProjectionKind::kUtmGeodetic);
+}
+std::unique_ptr<ObjectTransform> MakeTransverseMercatorGeodeticTransform() {
+  return std::make_unique<MapProjectionTransform>(MapProjectionKind::kTransverseMercatorGeodetic);
 }
 
 bool ParseUtmZone(const std::string& designator, int* zone, bool* north, std::string* error) {

@@ -36,6 +36,22 @@
 //   "geocentric"           X̄ = ECEF (X, Y, Z) (m). Params: lat0 lon0 (rad), h0
 //                          (m). Affine (a rotation and a shift): U_XX ≡ 0.
 //
+// Geodetic output (the input of an RPC taking model, models/rpc_model.h: a
+// map-projected block reaches it through these; no tangent point, no ENU):
+//   "utm-geodetic"         X̄ = (E, N, h) as "utm" -> x = (lat deg, lon deg,
+//                          h m). Params: zone, north (as "utm").
+//   "transverse-mercator-geodetic"  X̄ = (E, N, h) as "transverse-mercator"
+//                          -> x = (lat deg, lon deg, h m). Params: lon_cm k0
+//                          false_easting false_northing lat_origin.
+//   x's longitude is continued from the central meridian (lon_cm ± 180°, not
+//   wrapped into (−180, 180]; UPS: GeographicLib's). U_X exact: with γ and k
+//   as below, dφ = (−sin γ dE + cos γ dN)/(k M), dλ = (cos γ dE + sin γ dN)/
+//   (k N cos φ) (times 180/π per degree), ∂h/∂h = 1, nothing else; U_XX: the
+//   (E, N) block of lat and lon by the same Richardson differences, all
+//   height rows and columns 0. Inverse: the grid forward of (lat, lon), h.
+//   Not affine. Cartesian-looking outputs (points_cartesian.txt) hold
+//   lat lon h for them.
+//
 // Derivatives (no Jets: GeographicLib is double-only; EvaluateAutodiff =
 // Evaluate, the rigorous reference for this U is GeographicLib itself):
 //   U_X exact. Grid kinds: the grid is conformal, so with GeographicLib's
@@ -89,6 +105,8 @@ enum class MapProjectionKind {
   kTransverseMercator,  // "transverse-mercator"
   kGeodetic,            // "geodetic"
   kGeocentric,          // "geocentric"
+  kUtmGeodetic,                 // "utm-geodetic"
+  kTransverseMercatorGeodetic,  // "transverse-mercator-geodetic"
 };
 
 class MapProjectionTransform final : public ObjectTransform {
@@ -116,7 +134,8 @@ class MapProjectionTransform final : public ObjectTransform {
   void SetBlockDefaults(const Eigen::Vector3d& Xbar_centre, const std::vector<bool>& given,
                         double* params) const override;
 
-  // Index of lat0 in the parameter vector (lon0, h0 follow).
+  // Index of lat0 in the parameter vector (lon0, h0 follow); -1 for the
+  // geodetic-output kinds, which have no tangent point.
   int tangent_point_offset() const { return tangent_offset_; }
   // The geodetic position (rad, rad, m) of an object point X̄ (does not
   // depend on the tangent point). False outside the domain.
@@ -133,6 +152,8 @@ std::unique_ptr<ObjectTransform> MakeUtmTransform();
 std::unique_ptr<ObjectTransform> MakeTransverseMercatorTransform();
 std::unique_ptr<ObjectTransform> MakeGeodeticTransform();
 std::unique_ptr<ObjectTransform> MakeGeocentricTransform();
+std::unique_ptr<ObjectTransform> MakeUtmGeodeticTransform();
+std::unique_ptr<ObjectTransform> MakeTransverseMercatorGeodeticTransform();
 
 // A UTM zone designator for the project reader: "33N", "33S" (1..60, the
 // hemisphere letter in either case; NOT MGRS latitude bands), "UPS-N", "UPS-S"

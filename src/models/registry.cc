@@ -93,6 +93,9 @@ void RegisterBuiltinModels(ModelRegistry* registry) {
                                     &error);
   ok = ok && registry->AddTransform("geodetic", MakeGeodeticTransform, &error);
   ok = ok && registry->AddTransform("geocentric", MakeGeocentricTransform, &error);
+  ok = ok && registry->AddTransform("utm-geodetic", MakeUtmGeodeticTransform, &error);
+  ok = ok && registry->AddTransform("transverse-mercator-geodetic",
+                                    MakeTransverseMercatorGeodeticTransform, &error);
   ok = ok && registry->AddTakingModel(
                  "frame", [] { return std::make_unique<FrameModel>(); }, &error);
   ok = ok && registry->AddTakingModel(

@@ -9,16 +9,24 @@
 // LineContaining on a marker, never counted by hand.
 
 #include <cmath>
+#include <filesystem>
+#include <random>
+#include <sstream>
 #include <map>
 #include <set>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "adjust/adjustment.h"
 #include "io/project.h"
+#include "io/report.h"
+#include "io/rpc_file.h"
 #include "io/read_error.h"
 #include "io_test_util.h"
+#include "models/map_projection_transform.h"
 #include "models/rotation.h"
+#include "models/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -532,6 +540,249 @@ TEST_F(AdjustmentInputs, EmptyObservationTableIsAnError) {
   } catch (const ReadError& e) {
     EXPECT_NE(std::string(e.what()).find("observations"), std::string::npos) << e.what();
   }
+}
+
+
+// ---------------------------------------------------------------------------
+// An RPC stereo pair adjusted end to end (issue 5: "bias-compensated
+// adjustment with tie points and a few GCPs brings check-point errors from
+// the bias level down to the noise level; with the bias model off the report
+// shows the bias"). Self-contained: image "a" is tests/data/rpc/
+// synthetic_a_RPC.TXT (~3.5 m pixels, 0.16 / −0.22 px per m of height in line
+// / sample), image "b" the same RPC with its height terms LINE_NUM_COEFF_4 and
+// SAMP_NUM_COEFF_4 negated (the opposite viewing direction: a convergent
+// pair). Object system: "utm-geodetic" zone 6 S (UTM E N h → the RPCs' lat
+// lon h). The truth: 7 × 7 ground points over |P|, |L| <= 0.75,
+// |H| <= 0.5 in the RPCs' normalised coordinates, plus one point "OUT" at
+// P = 1.3 (outside the validity box); observations projected through the
+// RPCs plus a known bias (a: line +4, sample −3 px; b: −2.5, +1.5 px) plus
+// N(0, 0.3 px) noise; 5 GCPs (σ 0.3 m, reference with that noise), 7 check
+// points, the rest tie points; start values 15 m / 10 m / 20 m off.
+class RpcPairAdjustment : public ::testing::Test {
+ protected:
+  static constexpr double kSigmaPx = 0.3;
+  static constexpr double kSigmaGcp_m = 0.3;
+  static constexpr double kBias[2][2] = {{4.0, -3.0}, {-2.5, 1.5}};  // (line_a0, sample_b0)
+
+  struct Truth {
+    std::string id;
+    Eigen::Vector3d Xbar;  // UTM E N h
+    std::string kind;      // tie, control, check
+  };
+
+  static std::string Replace(std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+  }
+
+  void SetUp() override {
+    const std::string source =
+        std::string(UNIAT_SOURCE_DIR) + "/tests/data/rpc/synthetic_a_RPC.TXT";
+    const std::string a = uniat::testing::ReadTextFile(source);
+    std::string b = Replace(a, "LINE_NUM_COEFF_4: 0.0494421158", "LINE_NUM_COEFF_4: -0.0494421158");
+    b = Replace(b, "SAMP_NUM_COEFF_4: -0.0423894727", "SAMP_NUM_COEFF_4: 0.0423894727");
+    std::filesystem::create_directories(dir_.File("rpc"));
+    WriteTextFile(dir_.File("rpc/a_RPC.TXT"), a);
+    WriteTextFile(dir_.File("rpc/b_RPC.TXT"), b);
+    rpc_[0] = ReadRpcFile(dir_.File("rpc/a_RPC.TXT"));
+    rpc_[1] = ReadRpcFile(dir_.File("rpc/b_RPC.TXT"));
+    // The ground truth in normalised coordinates -> lat lon h -> UTM.
+    const RpcFile& r = rpc_[0];
+    int n = 0;
+    for (int i = 0; i < 7; ++i) {
+      for (int j = 0; j < 7; ++j) {
+        const double P = -0.75 + 0.25 * i, L = -0.75 + 0.25 * j;
+        const double H = 0.5 * std::sin(1.7 * i + 0.9 * j);
+        const Eigen::Vector3d x(r.lat_off + P * r.lat_scale, r.long_off + L * r.long_scale,
+                                r.height_off + H * r.height_scale);
+        Truth t;
+        t.id = "P" + std::to_string(n++);
+        EXPECT_TRUE(U_->Inverse(kUtm, nullptr, x, &t.Xbar));
+        const bool corner = (i == 0 || i == 6) && (j == 0 || j == 6);
+        t.kind = corner || (i == 3 && j == 3) ? "control" : (i + 2 * j) % 6 == 1 ? "check" : "tie";
+        truth_.push_back(t);
+      }
+    }
+    Truth out;
+    out.id = "OUT";
+    EXPECT_TRUE(U_->Inverse(kUtm, nullptr,
+                            Eigen::Vector3d(r.lat_off + 1.3 * r.lat_scale,
+                                            r.long_off + 0.2 * r.long_scale, r.height_off),
+                            &out.Xbar));
+    out.kind = "tie";
+    truth_.push_back(out);
+  }
+
+  // Writes the project (observations with noise of `seed`) and reads it.
+  // `camera_extra`: more keys of the camera (e.g. a "fixed" list).
+  Project Make(unsigned seed, const std::string& camera_extra = "") {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::ostringstream points, observations, control;
+    points.precision(12);
+    observations.precision(12);
+    control.precision(12);
+    const Eigen::Vector3d start_offset(15.0, -10.0, 20.0);
+    for (const Truth& t : truth_) {
+      const Eigen::Vector3d start = t.Xbar + start_offset;
+      points << t.id << " " << start[0] << " " << start[1] << " " << start[2] << "\n";
+      for (int k = 0; k < 2; ++k) {
+        const std::vector<double> params = RpcModelParams(rpc_[k], {kBias[k][0], 0, 0, kBias[k][1], 0, 0});
+        Eigen::Vector3d x;
+        Eigen::Vector2d xp;
+        EXPECT_TRUE(U_->Apply(kUtm, nullptr, t.Xbar, &x));
+        EXPECT_TRUE(F_.Project(params.data(), x, &xp));
+        xp += kSigmaPx * Eigen::Vector2d(noise(rng), noise(rng));
+        observations << (k == 0 ? "a" : "b") << " " << t.id << " " << xp[0] << " " << xp[1] << "\n";
+      }
+      if (t.kind != "tie") {
+        const double s = t.kind == "control" ? kSigmaGcp_m : 1.0;
+        const Eigen::Vector3d ref =
+            t.Xbar + (t.kind == "control" ? kSigmaGcp_m : 0.0) *
+                         Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+        control << t.id << " " << ref[0] << " " << ref[1] << " " << ref[2] << " " << s << " " << s
+                << " " << s << (t.kind == "check" ? " check" : "") << "\n";
+      }
+    }
+    WriteTextFile(dir_.File("points.txt"), points.str());
+    WriteTextFile(dir_.File("observations.txt"), observations.str());
+    WriteTextFile(dir_.File("control.txt"), control.str());
+    WriteTextFile(dir_.File("project.json"), R"({
+  "uniat_project": 1,
+  "angle_unit": "deg",
+  "object_system": {"model": "utm-geodetic", "params": {"zone": 6, "north": 0}},
+  "cameras": [{"id": "sat", "model": "rpc", "sigma": [0.3, 0.3])" + camera_extra + R"(}],
+  "images": [
+    {"id": "a", "camera": "sat", "rpc_file": "rpc/a_RPC.TXT"},
+    {"id": "b", "camera": "sat", "rpc_file": "rpc/b_RPC.TXT"}
+  ],
+  "points": "points.txt",
+  "observations": "observations.txt",
+  "control": "control.txt",
+  "adjustment": {"residual": "universal", "num_threads": 1}
+})");
+    return ReadProject(dir_.File("project.json"));
+  }
+
+  adjust::AdjustResult Run(Project* project, bool covariance = true) {
+    adjust::AdjustOptions options = project->adjust_options;
+    options.progress = false;
+    options.compute_covariance = covariance;
+    adjust::AdjustResult result;
+    std::string error;
+    EXPECT_TRUE(adjust::Adjust(options, &project->block, &result, &error)) << error;
+    EXPECT_TRUE(result.IsSolutionUsable());
+    return result;
+  }
+
+  static double Bias(const Project& p, int image, int which) {
+    const auto& F = p.block.images[image].chain.F();
+    return F.params[which == 0 ? models::RpcKernel::kLineA0 : models::RpcKernel::kSampleB0];
+  }
+
+  // RMS over the check points of their a-posteriori σ per axis.
+  static Eigen::Vector3d CheckPointSigmaRms(const Project& p, const adjust::AdjustResult& r) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < p.block.points.size(); ++i) {
+      if (p.block.points[i].kind != adjust::PointKind::kCheck) continue;
+      sum += r.point_sigma[i].cwiseProduct(r.point_sigma[i]);
+      ++n;
+    }
+    return (sum / n).cwiseSqrt();
+  }
+
+  static constexpr double kUtm[2] = {6, 0};
+  ScopedTempDir dir_;
+  RpcFile rpc_[2];
+  std::vector<Truth> truth_;
+  std::unique_ptr<models::ObjectTransform> U_ = models::MakeUtmGeodeticTransform();
+  models::RpcModel F_;
+};
+
+TEST_F(RpcPairAdjustment, BiasIsRecoveredAndCheckPointsReachTheNoiseLevel) {
+  Project project = Make(11);
+  ASSERT_EQ(project.block.images.size(), 2u);
+  // The camera's extent came from the file's LINE_OFF ± LINE_SCALE.
+  EXPECT_TRUE(project.block.cameras[0].has_extent);
+  const adjust::AdjustResult r = Run(&project);
+  EXPECT_GT(r.sigma0, 0.7);
+  EXPECT_LT(r.sigma0, 1.3);
+  const Eigen::Vector3d sigma = CheckPointSigmaRms(project, r);
+  int n_check = 0;
+  for (const Truth& t : truth_) n_check += t.kind == "check";
+  ASSERT_EQ(r.check_points.count, n_check);
+  std::cout << "RPC pair, bias free: sigma0 " << r.sigma0 << ", check RMSE E N h "
+            << r.check_points.rmse_x << " " << r.check_points.rmse_y << " " << r.check_points.rmse_z
+            << " m (their a-posteriori sigma RMS " << sigma.transpose() << " m)\n";
+  EXPECT_LT(r.check_points.rmse_x, 3.0 * sigma[0]);
+  EXPECT_LT(r.check_points.rmse_y, 3.0 * sigma[1]);
+  EXPECT_LT(r.check_points.rmse_z, 3.0 * sigma[2]);
+  EXPECT_LT(std::max({r.check_points.rmse_x, r.check_points.rmse_y, r.check_points.rmse_z}), 2.0);
+
+  // The bias: AdjustResult has no σ for image-scope parameters, so σ of the
+  // estimate is measured over 12 more noise realisations; each estimate lies
+  // within 3σ of the truth and their mean within 4σ/√13 (4, not 3: the two
+  // images' sample shifts are one datum quantity, fixed by the GCPs' east
+  // coordinates — σ 0.3 m = 0.5 px of sample — so they move together, and
+  // the mean test is not two independent ones).
+  constexpr int kRuns = 12;
+  double est[kRuns + 1][2][2];
+  for (int k = 0; k < 2; ++k)
+    for (int w = 0; w < 2; ++w) est[0][k][w] = Bias(project, k, w);
+  for (int run = 1; run <= kRuns; ++run) {
+    Project p = Make(100 + run);
+    Run(&p, false);
+    for (int k = 0; k < 2; ++k)
+      for (int w = 0; w < 2; ++w) est[run][k][w] = Bias(p, k, w);
+  }
+  for (int k = 0; k < 2; ++k) {
+    for (int w = 0; w < 2; ++w) {
+      double mean = 0.0, var = 0.0;
+      for (int run = 0; run <= kRuns; ++run) mean += est[run][k][w] / (kRuns + 1);
+      for (int run = 0; run <= kRuns; ++run) var += std::pow(est[run][k][w] - mean, 2) / kRuns;
+      const double s = std::sqrt(var);
+      std::cout << "image " << "ab"[k] << (w == 0 ? " line_a0" : " sample_b0") << ": truth "
+                << kBias[k][w] << ", estimate " << est[0][k][w] << ", mean of " << kRuns + 1
+                << " " << mean << ", sigma " << s << " px\n";
+      EXPECT_LT(s, kSigmaPx);  // better than one observation
+      for (int run = 0; run <= kRuns; ++run) EXPECT_LT(std::abs(est[run][k][w] - kBias[k][w]), 3.0 * s);
+      EXPECT_LT(std::abs(mean - kBias[k][w]), 4.0 * s / std::sqrt(kRuns + 1.0));
+    }
+  }
+
+  // The point outside the validity box is named in the report, once per image.
+  const nlohmann::json report = ReportJson(project, project.adjust_options, r);
+  const std::vector<std::string> warnings = report["rpc_validity_warnings"];
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[0].rfind("point OUT lies outside image a's RPC validity box (|P| = 1.30", 0), 0u)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("): extrapolated"), std::string::npos);
+  EXPECT_EQ(warnings[1].rfind("point OUT lies outside image b's RPC validity box (|P| = 1.30", 0), 0u)
+      << warnings[1];
+  const std::string md = ReportMarkdown(project, project.adjust_options, r);
+  EXPECT_NE(md.find("| points outside an RPC validity box | 2 |"), std::string::npos);
+  EXPECT_NE(md.find("- " + warnings[0]), std::string::npos);
+  EXPECT_NE(md.find("## RPC bias"), std::string::npos);
+  EXPECT_NEAR(report["rpc_bias"][0]["line_a0"].get<double>(), Bias(project, 0, 0), 0.0);
+}
+
+// With the bias fixed at 0 the residuals carry it: σ0 and the RMS image
+// residual at the bias level, check points off by metres.
+TEST_F(RpcPairAdjustment, WithTheBiasFixedTheResidualsShowIt) {
+  Project project = Make(11, R"(, "fixed": ["line_a0", "sample_b0"])");
+  const adjust::AdjustResult r = Run(&project);
+  EXPECT_EQ(Bias(project, 0, 0), 0.0);
+  EXPECT_EQ(Bias(project, 1, 1), 0.0);
+  const nlohmann::json report = ReportJson(project, project.adjust_options, r);
+  std::cout << "RPC pair, bias fixed at 0: sigma0 " << r.sigma0 << ", RMS image residual "
+            << r.rms_image_residual << " px, check RMSE E N h " << r.check_points.rmse_x << " "
+            << r.check_points.rmse_y << " " << r.check_points.rmse_z << " m\n";
+  EXPECT_GT(r.sigma0, 5.0);
+  EXPECT_GT(report["rms_image_residual"].get<double>(), 1.0);  // px; the noise is 0.3
+  EXPECT_GT(std::max({r.check_points.rmse_x, r.check_points.rmse_y, r.check_points.rmse_z}), 3.0);
 }
 
 }  // namespace

@@ -8,16 +8,20 @@
 
 #include "io/project.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "io/read_error.h"
+#include "io/rpc_file.h"
 #include "io_test_util.h"
 #include "models/curvature_refraction_transform.h"
 #include "models/map_projection_transform.h"
 #include "models/rotation.h"
+#include "models/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -760,6 +764,145 @@ TEST_F(ProjectTables, PointTableErrors) {
   EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, points, 2, "duplicate point id 'A'"));
   p = WriteProject("1 cam 0 0 1000 0 0 0\n", "# x\nA 1 inf 3\n");
   EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, points, 2, "column 'Y': 'inf' is not finite"));
+}
+
+
+// ---------------------------------------------------------------------------
+// RPC images: a camera of model rpc / rpc-affine, each image's 90 RPC numbers
+// from its "rpc_file" (relative to the project file), the bias in "params".
+// The RPC files are the synthetic ones of tests/data/rpc, copied into the
+// temp dir (synthetic_a_RPC.TXT: text layout, no image size;
+// synthetic_b_dg.xml: DigitalGlobe XML, 28000 rows × 36000 columns), and the
+// malformed ones (missing_term_RPC.TXT, non_numeric_RPC.TXT).
+class RpcProject : public ::testing::Test {
+ protected:
+  static std::string RpcData(const std::string& name) {
+    return std::string(UNIAT_SOURCE_DIR) + "/tests/data/rpc/" + name;
+  }
+  void SetUp() override {
+    std::filesystem::create_directories(dir_.File("rpc"));
+    for (const char* f : {"synthetic_a_RPC.TXT", "synthetic_b_dg.xml", "missing_term_RPC.TXT",
+                          "non_numeric_RPC.TXT"}) {
+      std::filesystem::copy_file(RpcData(f), dir_.File(std::string("rpc/") + f));
+    }
+  }
+  // A project with one rpc camera (`camera` is its JSON) and the images
+  // `images` (JSON list body); returns its path.
+  std::string Write(const std::string& camera, const std::string& images) {
+    text_ = std::string("{\n  \"uniat_project\": 1,\n  \"angle_unit\": \"deg\",\n") +
+            "  \"height_range\": [0, 1000],\n  \"cameras\": [\n    " + camera + "\n  ],\n" +
+            "  \"images\": [\n" + images + "\n  ]\n}\n";
+    WriteTextFile(dir_.File("p.json"), text_);
+    return dir_.File("p.json");
+  }
+  ScopedTempDir dir_;
+  std::string text_;
+};
+
+TEST_F(RpcProject, ImagesTakeTheirRpcFromTheFileAndTheBiasFromParams) {
+  const std::string p = Write(
+      R"({"id": "wv", "model": "rpc", "unit": "px", "params": {"sample_b0": -0.5}})",
+      R"(    {"id": "a", "camera": "wv", "rpc_file": "rpc/synthetic_a_RPC.TXT",
+     "params": {"line_a0": 1.25}},
+    {"id": "b", "camera": "wv", "rpc_file": "rpc/synthetic_b_dg.xml",
+     "free": ["line_a_line"]})");
+  const Project project = ReadProject(p);
+  const adjust::Block& block = project.block;
+  ASSERT_EQ(block.images.size(), 2u);
+  const RpcFile a = ReadRpcFile(RpcData("synthetic_a_RPC.TXT"));
+  const RpcFile b = ReadRpcFile(RpcData("synthetic_b_dg.xml"));
+  const std::vector<double> pa = RpcModelParams(a, {1.25, 0, 0, -0.5, 0, 0});
+  const std::vector<double> pb = RpcModelParams(b, {0, 0, 0, -0.5, 0, 0});
+  EXPECT_EQ(block.images[0].chain.F().model->name(), "rpc");
+  EXPECT_EQ(block.images[0].chain.F().params, pa);
+  EXPECT_EQ(block.images[1].chain.F().params, pb);
+  EXPECT_EQ(block.images[1].freedom.free, std::vector<std::string>{"line_a_line"});
+  // The camera had no extent: the union of the images' formats, (line,
+  // sample): b's file has 28000 × 36000 px; a's has no size, so
+  // LINE_OFF ± LINE_SCALE, SAMP_OFF ± SAMP_SCALE.
+  ASSERT_TRUE(block.cameras[0].has_extent);
+  const Eigen::Vector4d e = block.cameras[0].extent;
+  EXPECT_DOUBLE_EQ(e[0], std::min(0.0, a.line_off - a.line_scale));
+  EXPECT_DOUBLE_EQ(e[1], std::min(0.0, a.samp_off - a.samp_scale));
+  EXPECT_DOUBLE_EQ(e[2], std::max(27999.0, a.line_off + a.line_scale));
+  EXPECT_DOUBLE_EQ(e[3], std::max(35999.0, a.samp_off + a.samp_scale));
+  // The RPC files are inputs (not to be overwritten by outputs).
+  EXPECT_NE(std::find(project.input_files.begin(), project.input_files.end(),
+                      dir_.File("rpc/synthetic_a_RPC.TXT")),
+            project.input_files.end());
+  // The RPC's own offset point projects to its (LINE_OFF, SAMP_OFF) + bias.
+  Eigen::Vector2d xp;
+  ASSERT_TRUE(block.images[0].chain.F().model->Project(
+      pa.data(), Eigen::Vector3d(a.lat_off, a.long_off, a.height_off), &xp));
+  EXPECT_NEAR(xp[0], a.line_off + a.line_scale * a.line_num[0] + 1.25, 1e-6);
+}
+
+TEST_F(RpcProject, ExtentFromTheImageSizeAndAGivenExtentWins) {
+  std::string p = Write(R"({"id": "wv", "model": "rpc-affine"})",
+                        R"(    {"id": "b", "camera": "wv", "rpc_file": "rpc/synthetic_b_dg.xml"})");
+  Project project = ReadProject(p);
+  EXPECT_TRUE(project.block.cameras[0].extent.isApprox(Eigen::Vector4d(0, 0, 27999, 35999)));
+  EXPECT_EQ(project.block.images[0].chain.F().model->name(), "rpc-affine");
+  p = Write(R"({"id": "wv", "model": "rpc", "extent": [100, 200, 900, 1200]})",
+            R"(    {"id": "b", "camera": "wv", "rpc_file": ")" + dir_.File("rpc/synthetic_b_dg.xml") +
+                R"("})");  // an absolute path
+  project = ReadProject(p);
+  EXPECT_TRUE(project.block.cameras[0].extent.isApprox(Eigen::Vector4d(100, 200, 900, 1200)));
+}
+
+TEST_F(RpcProject, Errors) {
+  const std::string cam = R"({"id": "wv", "model": "rpc"})";
+  // A missing file: the project's line of "rpc_file".
+  std::string p = Write(cam, R"(    {"id": "a", "camera": "wv",
+     "rpc_file": "rpc/absent_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "absent_RPC"),
+                          "image 'a': cannot open the RPC file '" +
+                              dir_.File("rpc/absent_RPC.TXT") + "'"));
+  // Malformed files: the reader's file:line passes through.
+  p = Write(cam, R"(    {"id": "a", "camera": "wv", "rpc_file": "rpc/missing_term_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, dir_.File("rpc/missing_term_RPC.TXT"), 49,
+                          "LINE_DEN_COEFF_7 missing"));
+  p = Write(cam, R"(    {"id": "a", "camera": "wv", "rpc_file": "rpc/non_numeric_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, dir_.File("rpc/non_numeric_RPC.TXT"), 8,
+                          "LAT_SCALE: '0.1O5' is not a number"));
+  // rpc_file on a frame camera.
+  p = Write(R"({"id": "wv", "model": "frame", "extent": [0, 0, 10, 10]})",
+            R"(    {"id": "x", "camera": "wv",
+     "rpc_file": "rpc/synthetic_a_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"rpc_file\""),
+                          "image 'x': rpc_file needs an rpc or rpc-affine camera"));
+  // Not a string.
+  p = Write(cam, R"(    {"id": "a", "camera": "wv",
+     "rpc_file": 3})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"rpc_file\""),
+                          "\"rpc_file\" must name an RPC file"));
+  // An RPC image without its file (the RPC numbers would be defaults).
+  p = Write(cam, R"(    {"id": "a", "camera": "wv",
+     "params": {"line_a0": 1}})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "{\"id\": \"a\""),
+                          "image 'a': an rpc camera's image needs \"rpc_file\""));
+  // An RPC camera in mm.
+  p = Write(R"({"id": "wv", "model": "rpc", "unit": "mm"})",
+            R"(    {"id": "a", "camera": "wv", "rpc_file": "rpc/synthetic_a_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"unit\""),
+                          "an rpc camera measures in px, not 'mm'"));
+  // A misspelt key is still refused, and the message lists rpc_file.
+  p = Write(cam, R"(    {"id": "a", "camera": "wv", "rpcfile": "rpc/synthetic_a_RPC.TXT"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "rpcfile"),
+                          "unknown image key \"rpcfile\" (known: id, camera, params, free, fixed, "
+                          "rpc_file)"));
+}
+
+// The image table stays frame-only: an RPC camera's tabulated image has no
+// RPC and is refused at its line.
+TEST_F(RpcProject, TabulatedImagesOfAnRpcCameraAreRefused) {
+  WriteTextFile(dir_.File("images.txt"), "# id camera X0 Y0 Z0 omega phi kappa\na wv 0 0 0 0 0 0\n");
+  text_ = R"({"uniat_project": 1, "angle_unit": "deg", "height_range": [0, 1000],
+  "cameras": [{"id": "wv", "model": "rpc", "extent": [0, 0, 10, 10]}],
+  "images": "images.txt"})";
+  WriteTextFile(dir_.File("p.json"), text_);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir_.File("p.json")); }, dir_.File("images.txt"), 2,
+                          "needs \"rpc_file\""));
 }
 
 }  // namespace

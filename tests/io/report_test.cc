@@ -23,9 +23,12 @@
 #include "adjust/simulate.h"
 #include "io/project.h"
 #include "io/project_writer.h"
+#include "io/rpc_file.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
+#include "models/map_projection_transform.h"
 #include "models/rotation.h"
+#include "models/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -273,6 +276,87 @@ TEST_F(Adjusted, ReadWarningsAppearInBothReports) {
   const std::string md = ReportMarkdown(with_warnings, options_, *result_);
   EXPECT_NE(md.find("- p.txt: 3 observation(s) have their point behind the camera"), std::string::npos);
   EXPECT_EQ(ReportMarkdown(*project_, options_, *result_).find("## Warnings"), std::string::npos);
+}
+
+
+// ---------------------------------------------------------------------------
+// The RPC validity box: one warning per observation of a point whose
+// normalised coordinates lie beyond ±(1 + 0.1) in an RPC image; frame images
+// and points inside (or within the margin) give none.
+TEST(RpcValidityWarnings, OneLinePerObservationOutsideTheBoxNamingTheCoordinate) {
+  const RpcFile rpc = ReadRpcFile(std::string(UNIAT_SOURCE_DIR) + "/tests/data/rpc/synthetic_b.RPB");
+  adjust::Block block;
+  block.cameras.push_back(adjust::Camera{});
+  block.cameras[0].id = "sat";
+  models::Stage<models::TakingModel> F;
+  F.model = std::make_shared<models::RpcModel>();
+  F.params = RpcModelParams(rpc);
+  // x = X̄ = (lat, lon, h) (no object transform), and through utm-geodetic.
+  adjust::Image direct;
+  direct.id = "105";
+  direct.camera = 0;
+  direct.chain = models::ImageChain({}, F, {});
+  block.images.push_back(direct);
+  auto point = [&](const std::string& id, double P, double L, double H) {
+    adjust::ObjectPoint p;
+    p.id = id;
+    p.Xbar = Eigen::Vector3d(rpc.lat_off + P * rpc.lat_scale, rpc.long_off + L * rpc.long_scale,
+                             rpc.height_off + H * rpc.height_scale);
+    block.points.push_back(p);
+    adjust::Observation o;
+    o.image = 0;
+    o.point = static_cast<int>(block.points.size()) - 1;
+    block.observations.push_back(o);
+  };
+  point("P1", 0.3, -0.5, 0.9);    // inside
+  point("P2", 0.2, 0.1, 1.05);    // within the 0.1 margin
+  point("P12", 0.2, -1.25, 0.5);  // |L| = 1.25
+  point("P13", -1.5, 0.0, 1.2);   // |P| = 1.5 is the largest
+  const std::vector<std::string> w = RpcValidityWarnings(block);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0], "point P12 lies outside image 105's RPC validity box (|L| = 1.250): extrapolated");
+  EXPECT_EQ(w[1], "point P13 lies outside image 105's RPC validity box (|P| = 1.500): extrapolated");
+  // A tighter margin catches P2; none warns with a huge one.
+  EXPECT_EQ(RpcValidityWarnings(block, 0.0).size(), 3u);
+  EXPECT_TRUE(RpcValidityWarnings(block, 1.0).empty());
+  // The same points in UTM through utm-geodetic (zone 13 N: lon −102°).
+  models::Stage<models::ObjectTransform> U;
+  U.model = models::MakeUtmGeodeticTransform();
+  U.params = {13, 1};
+  block.images[0].chain = models::ImageChain({U}, F, {});
+  for (auto& p : block.points) {
+    Eigen::Vector3d E;
+    ASSERT_TRUE(U.model->Inverse(U.params.data(), nullptr, p.Xbar, &E));
+    p.Xbar = E;
+  }
+  EXPECT_EQ(RpcValidityWarnings(block), w);
+  // The report counts and lists them.
+  adjust::AdjustResult r;
+  r.images.resize(1);
+  r.segments.assign(1, 0);
+  r.image_position_sigma.assign(1, Eigen::Vector3d::Zero());
+  r.image_rotation_sigma.assign(1, Eigen::Vector3d::Zero());
+  r.observations.resize(block.observations.size());
+  Project project;
+  project.block = block;
+  const std::string md = ReportMarkdown(project, adjust::AdjustOptions{}, r);
+  EXPECT_NE(md.find("| points outside an RPC validity box | 2 |"), std::string::npos);
+  EXPECT_NE(md.find("## Points outside an RPC validity box"), std::string::npos);
+  EXPECT_NE(md.find("- " + w[1] + "\n"), std::string::npos);
+  const json j = ReportJson(project, adjust::AdjustOptions{}, r);
+  EXPECT_EQ(j["rpc_validity_warnings"].get<std::vector<std::string>>(), w);
+  EXPECT_EQ(j["rpc_bias"].size(), 1u);
+  EXPECT_EQ(j["rpc_bias"][0]["image"], "105");
+}
+
+// A frame block has no RPC image: no warnings, no summary row, no bias table.
+TEST_F(Adjusted, FrameBlockHasNoRpcValidityLines) {
+  const json j = ReportJson(*project_, options_, *result_);
+  EXPECT_TRUE(j["rpc_validity_warnings"].empty());
+  EXPECT_TRUE(j["rpc_bias"].empty());
+  const std::string md = ReportMarkdown(*project_, options_, *result_);
+  EXPECT_EQ(md.find("RPC validity box"), std::string::npos);
+  EXPECT_EQ(md.find("RPC bias"), std::string::npos);
 }
 
 }  // namespace

@@ -757,5 +757,212 @@ TEST(MapProjectionTransform, EvaluateFillsWhatTheOrderAsks) {
   EXPECT_EQ(d.U_XX[0](0, 1), d.U_XX[0](1, 0));
 }
 
+
+// ---------------------------------------------------------------------------
+// Geodetic output: utm-geodetic, transverse-mercator-geodetic (the U of an
+// RPC block in map coordinates).
+
+// Largest |a − b| of the lat and lon blocks (outputs 0, 1) relative to max |b|
+// of the block; the height block must be exactly zero.
+double MaxRelativeErrorLatLon(const Hessian& a, const Hessian& b) {
+  double worst = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    worst = std::max(worst, (a[m] - b[m]).cwiseAbs().maxCoeff() / b[m].cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+TEST(MapProjectionTransform, UtmGeodeticDescriptionAndParameters) {
+  const auto U = MakeUtmGeodeticTransform();
+  EXPECT_EQ(U->name(), "utm-geodetic");
+  EXPECT_FALSE(U->is_affine());
+  EXPECT_FALSE(U->uses_eye());
+  ASSERT_EQ(U->num_params(), 2);
+  EXPECT_EQ(U->params_info()[0].name, "zone");
+  EXPECT_EQ(U->params_info()[1].name, "north");
+  EXPECT_EQ(static_cast<const MapProjectionTransform&>(*U).tangent_point_offset(), -1);
+  const auto TM = MakeTransverseMercatorGeodeticTransform();
+  EXPECT_EQ(TM->name(), "transverse-mercator-geodetic");
+  ASSERT_EQ(TM->num_params(), 5);
+  EXPECT_EQ(TM->params_info()[4].name, "lat_origin");
+  // No tangent point: block defaults change nothing.
+  std::vector<double> p = {32, 1};
+  U->SetBlockDefaults(Eigen::Vector3d(297972.0, 5535244.0, 400.0), {false, false}, p.data());
+  EXPECT_EQ(p, (std::vector<double>{32, 1}));
+  std::string error;
+  EXPECT_TRUE(U->CheckParams(p.data(), &error)) << error;
+  const double bad_zone[2] = {61, 1};
+  EXPECT_FALSE(U->CheckParams(bad_zone, &error));
+  EXPECT_NE(error.find("utm-geodetic: zone"), std::string::npos) << error;
+  const double bad_k0[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  EXPECT_FALSE(TM->CheckParams(bad_k0, &error));
+  EXPECT_NE(error.find("k0 must be > 0"), std::string::npos) << error;
+  Eigen::Vector3d x;
+  EXPECT_FALSE(U->Apply(bad_zone, nullptr, Eigen::Vector3d(5e5, 5e6, 0.0), &x));
+  EXPECT_FALSE(U->Apply(p.data(), nullptr, Eigen::Vector3d(std::nan(""), 5e6, 0.0), &x));
+  // Each order fills what it promises, and the lower orders agree with it.
+  const Eigen::Vector3d X(297972.68, 5535244.6, 491.3);
+  TransformDerivatives d0, d1, d2;
+  ASSERT_TRUE(U->Evaluate(p.data(), nullptr, X, Order::kValue, &d0));
+  ASSERT_TRUE(U->Evaluate(p.data(), nullptr, X, Order::kFirst, &d1));
+  ASSERT_TRUE(U->Evaluate(p.data(), nullptr, X, Order::kSecond, &d2));
+  ASSERT_TRUE(U->Apply(p.data(), nullptr, X, &x));
+  EXPECT_EQ(d0.x, x);
+  EXPECT_EQ(d1.x, x);
+  EXPECT_EQ(d2.U_X, d1.U_X);
+  EXPECT_TRUE(d0.U_X.isZero(0.0));
+  EXPECT_TRUE(d1.U_XX[0].isZero(0.0));
+  EXPECT_FALSE(d2.U_XX[0].isZero(0.0));
+  EXPECT_EQ(d1.U_p.cols(), 2);
+}
+
+// The vectors' lat_deg / lon_deg extras; and U_X, U_XX of "utm" (the file's
+// mpmath derivatives) recomposed as geodetic(ENU) ∘ utm-geodetic by the
+// chain rule: a check of the new derivatives against the independent
+// reference.
+TEST(MapProjectionTransform, UtmGeodeticReproducesTheVectors) {
+  const auto U = MakeUtmGeodeticTransform();
+  const auto G = MakeGeodeticTransform();
+  const Json file = testing::LoadVectors("utm_enu.json");
+  double worst_deg = 0.0, worst_jac = 0.0, worst_hess = 0.0;
+  for (const Json& c : file["cases"]) {
+    SCOPED_TRACE(c["id"].get<std::string>());
+    const std::vector<double> p_utm = UtmParams(c);
+    const std::vector<double> p = {p_utm[0], p_utm[1]};
+    const std::vector<double> p_geodetic = {p_utm[2], p_utm[3], p_utm[4]};
+    const Eigen::Vector3d X = JsonVector(c["point"]);
+    TransformDerivatives d;
+    ASSERT_TRUE(U->Evaluate(p.data(), nullptr, X, Order::kSecond, &d));
+    const double lat = c["lat_deg"].get<double>(), lon = c["lon_deg"].get<double>();
+    worst_deg = std::max({worst_deg, std::abs(d.x[0] - lat), std::abs(d.x[1] - lon)});
+    EXPECT_NEAR(d.x[0], lat, 1e-11);
+    EXPECT_NEAR(d.x[1], lon, 1e-11);
+    EXPECT_EQ(d.x[2], X[2]);
+    TransformDerivatives g;
+    ASSERT_TRUE(G->Evaluate(p_geodetic.data(), nullptr, d.x, Order::kSecond, &g));
+    const Eigen::Matrix3d J = g.U_X * d.U_X;
+    const Eigen::Matrix3d J_ref = JsonMatrix(c["jacobian"]);
+    worst_jac = std::max(worst_jac, (J - J_ref).cwiseAbs().maxCoeff());
+    EXPECT_TRUE(MatrixNear(J, J_ref, 1e-9, 1e-12));
+    Hessian H;
+    for (int m = 0; m < 3; ++m) {
+      H[m] = d.U_X.transpose() * g.U_XX[m] * d.U_X;
+      for (int k = 0; k < 3; ++k) H[m] += g.U_X(m, k) * d.U_XX[k];
+    }
+    const std::vector<Eigen::MatrixXd> H_ref = JsonHessian(c["hessian"]);
+    worst_hess = std::max(worst_hess, MaxRelativeError(H, H_ref));
+    EXPECT_LT(MaxRelativeError(H, H_ref), 1e-6);
+    EXPECT_TRUE(d.U_XX[2].isZero(0.0));
+    EXPECT_EQ(d.U_X(2, 2), 1.0);
+    EXPECT_TRUE((d.U_X.block<2, 1>(0, 2).isZero(0.0)));
+    EXPECT_TRUE(Eigen::MatrixXd(d.U_p).isZero(0.0));  // zone, north are discrete
+  }
+  std::cout << "utm-geodetic vs utm_enu.json: lat/lon " << worst_deg << " deg, chained U_X "
+            << worst_jac << " abs, chained U_XX " << worst_hess << " rel\n";
+}
+
+TEST(MapProjectionTransform, UtmGeodeticDerivativesMatchHighOrderDifferences) {
+  const auto U = MakeUtmGeodeticTransform();
+  const Json file = testing::LoadVectors("utm_enu.json");
+  // Value noise of lat/lon in degrees: ~1e-14 deg (rounding of ~50 deg).
+  const double noise_deg = 2e-14;
+  // Steps 5 km; 1 km near the poles, where the longitude varies on the scale
+  // of the distance to the pole (~150 km here), not of the earth radius.
+  Eigen::Vector3d h(5000.0, 5000.0, 5000.0);
+  double worst_j = 0.0, worst_h = 0.0;
+  auto check = [&](const std::vector<double>& p, const Eigen::Vector3d& X) {
+    TransformDerivatives d;
+    ASSERT_TRUE(U->Evaluate(p.data(), nullptr, X, Order::kSecond, &d));
+    const ValueFn f = ValueOf(*U, p);
+    const Eigen::Matrix3d J = HighOrderJacobian(f, X, h);
+    EXPECT_TRUE(MatrixNear(d.U_X, J, 1e-10, 2 * noise_deg / h.minCoeff())) << X.transpose();
+    worst_j = std::max(worst_j, (d.U_X - J).cwiseAbs().maxCoeff() / J.cwiseAbs().maxCoeff());
+    const Hessian H = HighOrderHessian(f, X, h);
+    EXPECT_LT(MaxRelativeErrorLatLon(d.U_XX, H), 1e-6) << X.transpose();
+    EXPECT_TRUE(d.U_XX[2].isZero(0.0));
+    EXPECT_LT(H[2].cwiseAbs().maxCoeff(), 1e-12);  // h = X̄3 exactly
+    worst_h = std::max(worst_h, MaxRelativeErrorLatLon(d.U_XX, H));
+  };
+  for (const Json& c : file["cases"]) {
+    SCOPED_TRACE(c["id"].get<std::string>());
+    const std::vector<double> p_utm = UtmParams(c);
+    check({p_utm[0], p_utm[1]}, JsonVector(c["point"]));
+  }
+  // UPS (away from the pole itself, where the longitude is singular).
+  h = Eigen::Vector3d(1000.0, 1000.0, 1000.0);
+  check({0.0, 1.0}, Eigen::Vector3d(2150000.0, 1890000.0, 300.0));
+  check({0.0, 0.0}, Eigen::Vector3d(1800000.0, 2300000.0, 2500.0));
+  std::cout << "utm-geodetic vs 6th-order differences: U_X worst " << worst_j << " rel, U_XX worst "
+            << worst_h << " rel\n";
+}
+
+TEST(MapProjectionTransform, GeodeticOutputMatchesCentralDifferences) {
+  testing::FiniteDifferenceSteps h;
+  h.input = 1.0;
+  const auto TM = MakeTransverseMercatorGeodeticTransform();
+  const std::vector<double> tm = {15.0 * kRad, 0.9993, 450000.0, -2000000.0, 30.0 * kRad};
+  h.params.resize(5);
+  h.params << 1e-6, 1e-6, 1.0, 1.0, 1e-6;
+  for (const Eigen::Vector3d& X :
+       {Eigen::Vector3d(455000.0, 13000.0, 300.0), Eigen::Vector3d(470000.0, 20000.0, 2000.0)}) {
+    testing::ExpectTransformMatchesCentralDifferences(*TM, tm, Eigen::Vector3d::Zero(), X, h,
+                                                      {1e-6, 1e-5});
+  }
+}
+
+TEST(MapProjectionTransform, TransverseMercatorGeodeticWithUtmValuesIsUtmGeodetic) {
+  const auto U = MakeUtmGeodeticTransform();
+  const auto TM = MakeTransverseMercatorGeodeticTransform();
+  const std::vector<double> utm = {33, 0};
+  const std::vector<double> tm = {15.0 * kRad, 0.9996, 500000.0, 10000000.0, 0.0};
+  const Eigen::Vector3d X(512345.0, 6123456.0, 812.0);
+  TransformDerivatives a, b;
+  ASSERT_TRUE(U->Evaluate(utm.data(), nullptr, X, Order::kSecond, &a));
+  ASSERT_TRUE(TM->Evaluate(tm.data(), nullptr, X, Order::kSecond, &b));
+  EXPECT_TRUE(VectorNear(a.x, b.x, 1e-14, 1e-12));
+  EXPECT_TRUE(MatrixNear(a.U_X, b.U_X, 1e-12, 0.0));
+  EXPECT_TRUE(HessianNear(a.U_XX, b.U_XX, 1e-9, 1e-25));
+  double lat, lon, hh;
+  ASSERT_TRUE(U->ToGeodetic(utm.data(), X, &lat, &lon, &hh));
+  EXPECT_NEAR(lat / kRad, a.x[0], 1e-12);
+  EXPECT_NEAR(lon / kRad, a.x[1], 1e-12);
+}
+
+TEST(MapProjectionTransform, GeodeticOutputInverseRoundTrips) {
+  const auto U = MakeUtmGeodeticTransform();
+  const std::vector<double> p = {32, 1};
+  double worst = 0.0;
+  for (double E = 280000.0; E <= 320000.0; E += 10000.0) {
+    for (double N = 5520000.0; N <= 5560000.0; N += 10000.0) {
+      const Eigen::Vector3d X(E, N, 350.0);
+      Eigen::Vector3d x, back, again;
+      ASSERT_TRUE(U->Apply(p.data(), nullptr, X, &x));
+      ASSERT_TRUE(U->Inverse(p.data(), nullptr, x, &back));
+      worst = std::max(worst, (back - X).cwiseAbs().maxCoeff());
+      ASSERT_TRUE(U->Apply(p.data(), nullptr, back, &again));
+      EXPECT_NEAR(again[0], x[0], 1e-12);
+      EXPECT_NEAR(again[1], x[1], 1e-12);
+    }
+  }
+  EXPECT_LT(worst, 1e-6);  // m
+  std::cout << "utm-geodetic round trip over 40 km: " << worst << " m\n";
+  // Across the antimeridian (zone 60, CM 177 deg): the longitude runs on past
+  // 180 deg, continuously, and comes back.
+  const std::vector<double> z60 = {60, 0};
+  double E, N;
+  GeographicLib::TransverseMercator::UTM().Forward(177.0, -16.0, -179.5, E, N);
+  const Eigen::Vector3d X(E + 500000.0, N + 1e7, 10.0);
+  Eigen::Vector3d x, back;
+  ASSERT_TRUE(U->Apply(z60.data(), nullptr, X, &x));
+  EXPECT_NEAR(x[1], 180.5, 1e-9);
+  ASSERT_TRUE(U->Inverse(z60.data(), nullptr, x, &back));
+  EXPECT_TRUE(VectorNear(back, X, 0.0, 1e-6));
+  TransformDerivatives d;
+  EXPECT_TRUE(U->Evaluate(z60.data(), nullptr, X, Order::kSecond, &d));
+  EXPECT_TRUE(d.U_XX[1].allFinite());
+  // A latitude beyond the pole has no grid point.
+  EXPECT_FALSE(U->Inverse(p.data(), nullptr, Eigen::Vector3d(91.0, 9.0, 0.0), &back));
+}
+
 }  // namespace
 }  // namespace uniat::models

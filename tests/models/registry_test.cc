@@ -19,8 +19,10 @@ TEST(ModelRegistry, BuiltinsArePresent) {
   const ModelRegistry& r = DefaultRegistry();
   EXPECT_EQ(r.TransformNames(),
             (std::vector<std::string>{"curvature-refraction", "cylinder", "geocentric", "geodetic",
-                                      "helmert", "identity", "transverse-mercator", "two-media",
-                                      "two-media-interface", "two-media-one-step", "utm"}));
+                                      "helmert", "identity", "transverse-mercator",
+                                      "transverse-mercator-geodetic", "two-media",
+                                      "two-media-interface", "two-media-one-step", "utm",
+                                      "utm-geodetic"}));
   EXPECT_EQ(r.TakingModelNames(),
             (std::vector<std::string>{"circular-orbit-pushbroom", "frame", "polynomial-1",
                                       "polynomial-2", "polynomial-3", "pushbroom", "rpc",
@@ -31,7 +33,8 @@ TEST(ModelRegistry, BuiltinsArePresent) {
       {"identity", 0},       {"helmert", 7},   {"curvature-refraction", 4},
       {"two-media", 3},      {"two-media-interface", 3}, {"two-media-one-step", 3},
       {"cylinder", 7},       {"utm", 5},       {"transverse-mercator", 8},
-      {"geodetic", 3},       {"geocentric", 3}};
+      {"geodetic", 3},       {"geocentric", 3},
+      {"utm-geodetic", 2},   {"transverse-mercator-geodetic", 5}};
   for (const auto& [name, n] : transforms) {
     const auto U = r.MakeTransform(name);
     ASSERT_NE(U, nullptr) << name;
