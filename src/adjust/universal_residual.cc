@@ -133,6 +133,7 @@ UniversalResidual::UniversalResidual(const models::ImageChain* chain,
     : chain_(chain), table_(table), owned_layout_(std::move(layout)), layout_(&owned_layout_),
       xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
   if (owned_layout_.entries.empty()) owned_layout_.Finalise();
+  u_fixed_ = UFixedFor(*chain_, *layout_);
   set_num_residuals(2);
   SetBlockSizes(*layout_, mutable_parameter_block_sizes());
 }
@@ -142,6 +143,7 @@ UniversalResidual::UniversalResidual(const models::ImageChain* chain,
                                      const ResidualLayout* layout, const Eigen::Vector2d& xp_obs,
                                      const Eigen::Matrix2d& sqrt_info)
     : chain_(chain), table_(table), layout_(layout), xp_obs_(xp_obs), sqrt_info_(sqrt_info) {
+  u_fixed_ = UFixedFor(*chain_, *layout_);
   set_num_residuals(2);
   SetBlockSizes(*layout_, mutable_parameter_block_sizes());
 }
@@ -177,15 +179,36 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
     J_X = -sqrt_info_ * G_xp * J_form;
   }
   if (!stage_jacobians) return true;
-  // Image parameters: the model at the point.
-  models::IdealDerivatives d;
-  if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
+  // Image parameters: the model at the point — or, where U has neither free
+  // parameters nor a viewpoint, F alone at the segment's x ≈ U(X̄): U's
+  // columns are then zero and F needs only x (a map projection's U costs
+  // ~20× the frame model; its second-order expansion over a segment is good
+  // to far better than a Jacobian needs).
+  models::ChainParamJacobian<2> J_ideal;
+  if (segment.has_U && u_fixed_) {
+    Eigen::Vector2d unused;
+    if (!chain_->EvaluateTakingAt(segment.ApproximateU(Xbar), &unused, &J_ideal)) return false;
+  } else {
+    models::IdealDerivatives d;
+    if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
+    J_ideal = d.J_p;
+  }
   const int num_G = static_cast<int>(J_p.cols());
   models::ChainParamJacobian<2> J_all;
   J_all.setZero(2, chain_->num_params());
-  J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
+  J_all.leftCols(J_ideal.cols()) = G_xp * J_ideal;
   if (num_G > 0) J_all.rightCols(num_G) = J_p;
   WriteStageJacobians(*layout_, sqrt_info_, J_all, jacobians);
+  return true;
+}
+
+bool UniversalResidual::UFixedFor(const models::ImageChain& chain, const ResidualLayout& layout) {
+  for (const auto& stage : chain.U()) {
+    if (stage.model->uses_eye()) return false;
+  }
+  for (int c = 0; c < chain.F_offset() && c < static_cast<int>(layout.column_block.size()); ++c) {
+    if (layout.column_block[c] >= 0) return false;
+  }
   return true;
 }
 

@@ -86,6 +86,9 @@ class UniversalResidual final : public ceres::CostFunction {
  private:
   // A directly evaluated image (SegmentTable::Direct): the chain itself.
   bool EvaluateDirect(const Eigen::Vector3d& Xbar, double* residuals, double** jacobians) const;
+  // Whether U has no free parameter (in `layout`) and no viewpoint: then
+  // the parameter Jacobian needs only F at the segment's x ≈ U(X̄).
+  static bool UFixedFor(const models::ImageChain& chain, const ResidualLayout& layout);
 
   const models::ImageChain* chain_;
   const models::SegmentTable* table_;
@@ -94,6 +97,7 @@ class UniversalResidual final : public ceres::CostFunction {
   Eigen::Vector2d xp_obs_;     // x'_k as measured (observed units)
   Eigen::Matrix2d sqrt_info_;  // Σ^(-1/2)
   int segment_ = -1;
+  bool u_fixed_ = false;
 };
 
 // The rigorous reference: the same residual and blocks with the chain

@@ -230,6 +230,18 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDe
   d->xi_X = fd.xi_x * J_U;
   d->xi_XX = J_U.transpose() * fd.xi_xx * J_U;
   for (int m = 0; m < 3; ++m) d->xi_XX += fd.xi_x[m] * H_U[m];
+  d->U_X = J_U;
+  d->U_XX = H_U;
+  return true;
+}
+
+bool ImageChain::EvaluateTakingAt(const Eigen::Vector3d& x, Eigen::Vector2d* xp,
+                                  ChainParamJacobian<2>* J_p) const {
+  TakingDerivatives fd;
+  if (!F_.model->Evaluate(F_.params.data(), x, Order::kFirst, &fd)) return false;
+  *xp = fd.xp;
+  J_p->setZero(2, F_offset_ + F_.model->num_params());
+  J_p->middleCols(F_offset_, F_.model->num_params()) = fd.F_p.leftCols(F_.model->num_params());
   return true;
 }
 

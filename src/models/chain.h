@@ -52,6 +52,11 @@ struct IdealDerivatives {
   Eigen::RowVector3d xi_X = Eigen::RowVector3d::Zero();
   Eigen::Matrix3d xi_XX = Eigen::Matrix3d::Zero();
   ChainParamJacobian<2> J_p;  // ∂x'/∂(U and F parameters)
+  // With Order::kSecond: U's own composite derivatives at X̄ (the segment
+  // tables keep them to give x = U(X̄) without evaluating U).
+  Eigen::Matrix3d U_X = Eigen::Matrix3d::Identity();
+  std::array<Eigen::Matrix3d, 3> U_XX = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
+                                         Eigen::Matrix3d::Zero()};
 };
 
 // G∘F∘U at one object point.
@@ -125,6 +130,11 @@ class ImageChain {
   // parameters, G columns only).
   bool EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, Eigen::Matrix2d* G_xp,
                           ChainParamJacobian<2>* G_p) const;
+  // x' = F(x) and ∂x'/∂(U and F parameters) at a cartesian point x, for a
+  // chain whose U has neither free parameters nor a viewpoint: the U
+  // columns are zero (the universal residual, which has x from its segment).
+  bool EvaluateTakingAt(const Eigen::Vector3d& x, Eigen::Vector2d* xp,
+                        ChainParamJacobian<2>* J_p) const;
 
  private:
   std::vector<Stage<ObjectTransform>> U_;

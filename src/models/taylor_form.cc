@@ -32,6 +32,10 @@ bool TaylorSegment::Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
     segment->has_xi_quad = false;
   }
   segment->exact = chain.IsAffineU() && !segment->has_R && !segment->has_xi_quad;
+  segment->has_U = !chain.U().empty();
+  segment->x0 = d.x;
+  segment->U_X = d.U_X;
+  for (int m = 0; m < 3; ++m) segment->U_XX[m] = 0.5 * (d.U_XX[m] + d.U_XX[m].transpose());
   return true;
 }
 

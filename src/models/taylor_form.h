@@ -42,6 +42,23 @@ struct TaylorSegment {
   // term, the rigid solution): it then holds even behind the camera, where
   // ξ changes sign, and only ξ0 + dξ = 0 is refused.
   bool exact = false;
+  // U's second-order expansion at X̄0 (x0 = U(X̄0), U_X, U_XX), for chains
+  // whose U is not the identity: x = U(X̄) without evaluating U (the
+  // universal residual's parameter Jacobian of F needs x, not its U).
+  bool has_U = false;
+  Eigen::Vector3d x0 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d U_X = Eigen::Matrix3d::Identity();
+  std::array<Eigen::Matrix3d, 3> U_XX = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
+                                         Eigen::Matrix3d::Zero()};
+
+  // x ≈ U(X̄) from the expansion (X̄ itself for the identity).
+  Eigen::Vector3d ApproximateU(const Eigen::Vector3d& Xbar) const {
+    if (!has_U) return Xbar;
+    const Eigen::Vector3d dX = Xbar - Xbar0;
+    Eigen::Vector3d x = x0 + U_X * dX;
+    for (int m = 0; m < 3; ++m) x[m] += 0.5 * dX.dot(U_XX[m] * dX);
+    return x;
+  }
 
   // The segment of `chain` at X̄0 (F∘U and its second derivatives there).
   static bool Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0, TaylorSegment* segment);
