@@ -77,8 +77,13 @@ std::map<std::string, Case>& Cases() {
       models::Box box;
       std::string error;
       if (!adjust::ImageFootprint(b, c.image, &box, &error)) {
-        std::fprintf(stderr, "%s: %s\n", name.c_str(), error.c_str());
-        std::exit(1);
+        // A convergent close-range image: its observed points' box, as the
+        // adjustment's tables take it.
+        box = models::Box::Empty();
+        for (const Eigen::Vector3d& X : c.points) box.Extend(X);
+        const Eigen::Vector3d margin = 0.05 * box.size();
+        box.lo -= margin;
+        box.hi += margin;
       }
       models::EvaluationChoiceOptions options;
       options.table = b.table_options;
