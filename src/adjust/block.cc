@@ -64,8 +64,17 @@ bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* er
   }
   Eigen::Vector3d seen = Eigen::Vector3d::Zero(), all = Eigen::Vector3d::Zero();
   int n_seen = 0;
+  // Newton's start: the image's observed points if it has any (cheap), else
+  // the block's points that project into its format.
+  for (const Observation& o : block.observations) {
+    if (o.image != i) continue;
+    seen += block.points[o.point].Xbar;
+    ++n_seen;
+  }
+  const bool observed = n_seen > 0;
   for (const ObjectPoint& p : block.points) {
     all += p.Xbar;
+    if (observed) continue;
     Eigen::Vector2d xp;
     if (image.chain.Project(p.Xbar, &xp) && InExtent(camera.extent, xp)) {
       seen += p.Xbar;

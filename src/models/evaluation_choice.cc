@@ -16,7 +16,7 @@ double Seconds(Clock::time_point since) {
 }
 
 // Nanoseconds per call of `f` over `points`: the fastest of `repeats` passes,
-// each pass at least ~0.25 ms long.
+// each pass at least ~0.1 ms long.
 template <class F>
 double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeats, F f) {
   if (points.empty()) return 0.0;
@@ -34,7 +34,7 @@ double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeat
       }
       calls += static_cast<long>(points.size());
       elapsed = Seconds(start);
-    } while (elapsed < 2.5e-4);
+    } while (elapsed < 1e-4);
     best = std::min(best, 1e9 * elapsed / static_cast<double>(calls));
   }
   return best;

@@ -51,7 +51,7 @@ struct EvaluationChoiceOptions {
   // How often the solver evaluates each observation over an adjustment
   // (values and Jacobians, ~2 per iteration): amortises the build time.
   int evaluations_per_observation = 40;
-  int timing_repeats = 3;  // the fastest of this many timing passes counts
+  int timing_repeats = 2;  // the fastest of this many timing passes (0.1 ms each) counts
 };
 
 // What was chosen and why.
