@@ -154,9 +154,17 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   if (table_->direct()) return EvaluateDirect(Xbar, residuals, jacobians);
   Eigen::Vector2d xp, xpk;
   Eigen::Matrix<double, 2, 3> J_form;
+  bool sticky = segment_ >= 0 && segment_ < table_->num_segments();
+  int kink_axis;
+  double kink;
+  if (sticky && chain_->KinkPlane(&kink_axis, &kink)) {
+    // A trial point across the kink plane (the water surface) from its
+    // sticky segment: that form was never verified there.
+    const models::Box& b = table_->segment_box(segment_);
+    sticky = (Xbar[kink_axis] >= kink) == (b.lo[kink_axis] >= kink);
+  }
   const models::TaylorSegment& segment =
-      segment_ >= 0 && segment_ < table_->num_segments() ? table_->segment(segment_)
-                                                         : table_->Find(Xbar);
+      sticky ? table_->segment(segment_) : table_->Find(Xbar);
   if (jacobians == nullptr) {
     if (!segment.Evaluate(Xbar, &xp) || !chain_->Correct(xp, &xpk)) return false;
     Eigen::Map<Eigen::Vector2d> r(residuals);

@@ -81,14 +81,14 @@ class UniversalResidual final : public ceres::CostFunction {
   // sets it at each accepted iterate, so that trial points near a face keep
   // their form; -1 looks the segment up at every evaluation.
   void set_segment(int segment) { segment_ = segment; }
+  // Whether U has no free parameter (in `layout`) and no viewpoint: then
+  // the parameter Jacobian needs only F at the segment's x ≈ U(X̄).
+  static bool UFixedFor(const models::ImageChain& chain, const ResidualLayout& layout);
   int segment() const { return segment_; }
 
  private:
   // A directly evaluated image (SegmentTable::Direct): the chain itself.
   bool EvaluateDirect(const Eigen::Vector3d& Xbar, double* residuals, double** jacobians) const;
-  // Whether U has no free parameter (in `layout`) and no viewpoint: then
-  // the parameter Jacobian needs only F at the segment's x ≈ U(X̄).
-  static bool UFixedFor(const models::ImageChain& chain, const ResidualLayout& layout);
 
   const models::ImageChain* chain_;
   const models::SegmentTable* table_;

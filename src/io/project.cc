@@ -532,6 +532,17 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   for (size_t i = 0; i < U.size(); ++i) {
     std::string why;
     if (!U[i].model->CheckParams(U[i].params.data(), &why)) doc.Fail(U_pointers[i], why);
+    // The viewpoint handed to every stage is F's centre in the final x: a
+    // viewpoint-dependent stage (two-media, curvature-refraction) must come
+    // after every stage that moves points.
+    if (!U[i].model->uses_eye()) continue;
+    for (size_t j = i + 1; j < U.size(); ++j) {
+      if (!U[j].model->uses_eye() && U[j].model->name() != "identity") {
+        doc.Fail(U_pointers[j], "'" + U[i].model->name() + "' depends on the viewpoint and must "
+                                "be the last transform of the object system (after '" +
+                                    U[j].model->name() + "')");
+      }
+    }
   }
   const bool centres_cartesian = models::CentresAreCartesian(U);
   // Every point must lie where the object system is defined and regular
@@ -797,6 +808,19 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   }
 
   if (const std::string file = table_path("gnss"); !file.empty()) {
+    // A GNSS centre is given in X̄ and becomes a prior on F's centre in x
+    // through the start values of U: a U that is itself adjusted would move
+    // x under it. Refused rather than silently biased.
+    for (size_t i = 0; i < U.size() && !centres_cartesian; ++i) {
+      if (U[i].model->uses_eye() || i >= block.object_system_freedom.size()) continue;
+      for (const auto& info : U[i].model->params_info()) {
+        if (block.object_system_freedom[i].IsFree(info.name, info.adjustable)) {
+          doc.Fail("/gnss", "GNSS priors cannot be combined with the adjusted object-system "
+                            "parameter '" + info.name + "' of '" + U[i].model->name() +
+                            "' (the priors are given in the object system): fix it");
+        }
+      }
+    }
     std::set<int> seen;
     for (const TableRow& row : ReadTable(file)) {
       if (row.fields.size() != 7) throw ReadError(file, row.line, "expected 'image X0 Y0 Z0 sigmaX sigmaY sigmaZ'");

@@ -31,6 +31,7 @@
 #include "io/project.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
+#include "models/map_projection_transform.h"
 #include "models/registry.h"
 #include "models/rotation.h"
 
@@ -380,6 +381,79 @@ TEST_P(Residuals, UniversalAndRigorousAgreeWithinTheTableTolerance) {
       EXPECT_LT((er.r - (obs - xpk)).norm(), 1e-9);
     }
   }
+}
+
+// Where U is fixed and viewpoint-free (a map projection), the universal
+// residual takes the parameter Jacobian from F alone at the segment's
+// second-order x ≈ U(X̄): it must equal the rigorous chain's, with U's
+// columns left out of the layout as the solver leaves fixed ones out, and a
+// Brown centre tied to the frame's principal point.
+TEST(UniversalResidual, FixedMapProjectionParameterJacobianFromTheSegment) {
+  Block b = MakeBlock(Kind::kIdentityBrown);
+  const auto& registry = models::DefaultRegistry();
+  models::Stage<models::ObjectTransform> utm;
+  utm.model = registry.MakeTransform("utm");
+  double lat0, lon0;
+  ASSERT_TRUE(models::UtmToGeodetic(32, true, 500400.0, 5400500.0, &lat0, &lon0));
+  utm.params = {32.0, 1.0, lat0, lon0, 0.0};
+  models::Stage<models::TakingModel> F = b.images[0].chain.F();
+  Eigen::Vector3d centre;
+  ASSERT_TRUE(models::CentreToCartesian({utm}, Eigen::Vector3d(F.params[0], F.params[1], F.params[2]),
+                                        &centre));
+  ASSERT_TRUE(F.model->SetProjectionCentre(F.params.data(), centre));
+  b.images[0].chain = models::ImageChain({utm}, F, b.images[0].chain.G());
+  models::ImageChain& chain = b.images[0].chain;
+  models::SegmentTable table;
+  models::Box box;
+  std::string error;
+  ASSERT_TRUE(BuildImageTable(b, 0, &table, &box, &error)) << error;
+  ASSERT_GE(table.num_segments(), 1);
+  ASSERT_TRUE(table.segment(0).has_U);
+  // Blocks after X̄: F (10) and Brown's five distortion terms; Brown's
+  // xp_H yp_H share the frame's columns; U's columns are not unknowns.
+  ResidualLayout layout;
+  const int nU = chain.F_offset(), nF = chain.F().model->num_params();
+  layout.block_sizes = {nF, 5};
+  layout.column_block.assign(chain.num_params(), -1);
+  layout.column_index.assign(chain.num_params(), -1);
+  for (int i = 0; i < nF; ++i) {
+    layout.column_block[nU + i] = 0;
+    layout.column_index[nU + i] = i;
+  }
+  const int g = chain.G_offset(0);
+  layout.column_block[g] = 0;      // xp_H of Brown -> frame's xp_H
+  layout.column_index[g] = 8;
+  layout.column_block[g + 1] = 0;  // yp_H -> frame's yp_H
+  layout.column_index[g + 1] = 9;
+  for (int i = 2; i < 7; ++i) {
+    layout.column_block[g + i] = 1;
+    layout.column_index[g + i] = i - 2;
+  }
+  layout.Finalise();
+  ASSERT_TRUE(UniversalResidual::UFixedFor(chain, layout));
+  const Eigen::Vector2d obs(100.0, -200.0);
+  UniversalResidual universal(&chain, &table, &layout, obs, Eigen::Matrix2d::Identity());
+  RigorousChainResidual rigorous(&chain, &layout, obs, Eigen::Matrix2d::Identity());
+  std::vector<double> brown(chain.G()[0].params.begin() + 2, chain.G()[0].params.end());
+  int n = 0;
+  for (const ObjectPoint& p : b.points) {
+    Eigen::Vector2d xp;
+    if (!chain.Project(p.Xbar, &xp) || std::abs(xp[0]) > 5500 || std::abs(xp[1]) > 3750) continue;
+    const std::vector<const double*> blocks = {p.Xbar.data(), chain.F().params.data(), brown.data()};
+    const Evaluation eu = Evaluate(universal, blocks);
+    const Evaluation er = Evaluate(rigorous, blocks);
+    ASSERT_TRUE(eu.ok && er.ok);
+    EXPECT_TRUE(ColumnsNear(eu.J[1], er.J[1], 1e-6, 1e-12)) << p.id;
+    EXPECT_TRUE(ColumnsNear(eu.J[2], er.J[2], 1e-6, 1e-12)) << p.id;
+    EXPECT_TRUE(RowsNear(eu.J[0], er.J[0], 1e-5)) << p.id;
+    ++n;
+  }
+  EXPECT_GT(n, 10);
+  // With a U column free the shortcut is off.
+  ResidualLayout free_U = layout;
+  free_U.column_block[0] = 1;
+  free_U.column_index[0] = 0;
+  EXPECT_FALSE(UniversalResidual::UFixedFor(chain, free_U));
 }
 
 INSTANTIATE_TEST_SUITE_P(Chains, Residuals,

@@ -311,7 +311,8 @@ TEST_F(AdjustmentInputs, FixedImagesFixTheirExteriorOrientation) {
 }
 
 TEST_F(AdjustmentInputs, ObjectSystemFreedom) {
-  json_ = Edit(kJson, "  \"height_range\"",
+  // (Without the GNSS table: priors given in X̄ cannot follow an adjusted U.)
+  json_ = Edit(Edit(kJson, "  \"gnss\": \"gnss.txt\",\n", ""), "  \"height_range\"",
                "  \"object_system\": {\"model\": \"helmert\", \"free\": [\"m\"]},\n"
                "  \"height_range\"");
   const adjust::Block b = Read().block;

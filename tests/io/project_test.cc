@@ -498,6 +498,33 @@ TEST(ReadProject, CurvatureRefractionDefaultsFromTheBlockAndTheReferenceGrid) {
   EXPECT_EQ(FParam(p.block.images[0], "Z0"), 1500.0);
 }
 
+TEST(ParseProjectErrors, ViewpointTransformMustBeLast) {
+  EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
+                           "  \"object_system\": [{\"model\": \"two-media\", \"params\": {\"z_w\": 12}},\n"
+                           "    {\"model\": \"helmert\", \"params\": {\"m\": 1}}],\n  \"height_range\""),
+                      "{\"model\": \"helmert\"",
+                      "'two-media' depends on the viewpoint and must be the last transform of the "
+                      "object system (after 'helmert')"));
+}
+
+TEST(ReadProjectErrors, GnssWithAnAdjustedObjectSystem) {
+  ScopedTempDir dir;
+  WriteTextFile(dir.File("gnss.txt"), "1 10 20 1000 0.1 0.1 0.1\n");
+  WriteTextFile(dir.File("obs.txt"), "1 P1 0 0\n2 P1 1 1\n");
+  WriteTextFile(dir.File("points.txt"), "P1 100 20 0\n");
+  const std::string text =
+      Edit(kBase, "  \"height_range\"",
+           "  \"object_system\": {\"model\": \"helmert\", \"params\": {\"m\": 1},\n"
+           "    \"free\": [\"xT\"]},\n"
+           "  \"points\": \"points.txt\", \"observations\": \"obs.txt\", \"gnss\": \"gnss.txt\",\n"
+           "  \"height_range\"");
+  WriteTextFile(dir.File("p.json"), text);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir.File("p.json")); }, dir.File("p.json"),
+                          LineContaining(text, "\"gnss\""),
+                          "GNSS priors cannot be combined with the adjusted object-system parameter "
+                          "'xT' of 'helmert'"));
+}
+
 TEST(ParseProjectErrors, ReferenceObjectSystem) {
   EXPECT_TRUE(FailsAt(Edit(kBase, "  \"height_range\"",
                            "  \"reference_object_system\": {\"model\": \"two-media\"},\n"
