@@ -87,7 +87,10 @@ bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* er
   } else if (!block.points.empty()) {
     start = all / static_cast<double>(block.points.size());
   } else {
-    start = image.chain.eye();
+    // No points: below the centre, in X̄ (the viewpoint is in x).
+    start = ObjectCentre(image);
+    if (!start.allFinite()) start = image.chain.eye();
+    start[2] = 0.5 * (block.height_min + block.height_max);
   }
   if (!models::FootprintBox(image.chain, camera.extent, block.height_min, block.height_max, start,
                             box)) {
