@@ -193,6 +193,7 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
       t.nodes_[p.node].child = static_cast<int>(t.segments_.size());
       t.segments_.push_back(segment);
       t.segment_boxes_.push_back(p.box);
+      t.segment_errors_.push_back(err);
       t.stats_.depth = std::max(t.stats_.depth, p.depth);
       ++valid_segments;
       continue;
@@ -205,6 +206,7 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
       segment.Xbar0 = p.box.centre();
       t.segments_.push_back(segment);
       t.segment_boxes_.push_back(p.box);
+      t.segment_errors_.push_back(0.0);
       continue;
     }
     const double split = 0.5 * (p.box.lo[axis] + p.box.hi[axis]);
@@ -242,6 +244,7 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
   std::mt19937 rng(options.seed);
   double max_error = 0.0;
   int evaluations = 0;
+  bool met = true;
   for (size_t i = 0; i < segments_.size(); ++i) {
     if (!segments_[i].valid) {
       fresh[i] = segments_[i];  // a hole stays a hole
@@ -251,12 +254,19 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
     const SampleResult sample = SampleError(fresh[i], chain, segment_boxes_[i], options, &rng);
     evaluations += sample.evaluations;
     const double e = sample.skipped == sample.evaluations ? 0.0 : sample.max_error;
-    if (!(e <= tolerance_)) return false;
+    // A segment the build could not split below the tolerance (at
+    // max_segments or min_segment_size) may stay as good as it was built
+    // (×1.5): otherwise such a table would be rebuilt at every evaluation.
+    const double limit = i < segment_errors_.size() && segment_errors_[i] > tolerance_
+                             ? 1.5 * segment_errors_[i]
+                             : tolerance_;
+    if (!(e <= limit)) return false;
     max_error = std::max(max_error, e);
+    if (e > tolerance_) met = false;
   }
   segments_ = std::move(fresh);
   stats_.max_error = max_error;
-  stats_.met_tolerance = true;
+  stats_.met_tolerance = met;
   stats_.rigorous_evaluations += evaluations;
   return true;
 }

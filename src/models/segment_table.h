@@ -109,7 +109,8 @@ class SegmentTable {
   // Re-forms every segment at its centre for the chain's current parameters
   // and re-samples its error, keeping the split structure (so observations'
   // segment indices stay valid). False — the table unchanged — if a segment
-  // can no longer be formed or now exceeds the tolerance: build anew then.
+  // can no longer be formed or now exceeds the tolerance (a segment the
+  // build could not bring below it: 1.5× its error then): build anew then.
   bool Refresh(const ImageChain& chain, const SegmentTableOptions& options);
 
   // Makes every segment refuse every point (a table that could not be
@@ -140,6 +141,7 @@ class SegmentTable {
   std::vector<Node> nodes_;
   std::vector<TaylorSegment> segments_;
   std::vector<Box> segment_boxes_;
+  std::vector<double> segment_errors_;  // each segment's sampled error at its build
   Box box_;
   SegmentTableStats stats_;
   double tolerance_ = 0.0;

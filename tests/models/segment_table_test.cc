@@ -497,6 +497,28 @@ TEST(SegmentTable, RefreshRefusesWhenTheStructureNoLongerHolds) {
   EXPECT_EQ(table.segment(0).xp0, xp0_before) << "a refused refresh leaves the table as it was";
 }
 
+// A table its build could not bring below the tolerance (max_segments
+// reached) is refreshed as long as each segment stays as good as it was
+// built (×1.5) — not rebuilt at every evaluation — and still says it does
+// not meet the tolerance; a large change is refused.
+TEST(SegmentTable, RefreshKeepsATableThatNeverMetTheTolerance) {
+  ImageChain chain = CurvRefChain();
+  const Box box = Footprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-6;  // px: far below what 3 segments reach
+  options.max_segments = 3;
+  SegmentTable table = BuildTable(chain, box, options);
+  ASSERT_FALSE(table.stats().met_tolerance);
+  chain.mutable_F_params()[0] += 0.05;
+  chain.Refresh();
+  EXPECT_TRUE(table.Refresh(chain, options));
+  EXPECT_FALSE(table.stats().met_tolerance);
+  EXPECT_EQ(table.num_segments(), 3);
+  chain.mutable_U_params(0)[3] *= 10.0;
+  chain.Refresh();
+  EXPECT_FALSE(table.Refresh(chain, options));
+}
+
 TEST(SegmentTable, InvalidatedTableRefusesEveryPoint) {
   const ImageChain chain = CurvRefChain();
   const Box box = Footprint(chain);
