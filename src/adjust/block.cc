@@ -118,6 +118,27 @@ Eigen::Vector3d ObjectCentre(const Image& image) {
   return ObjectCentre(image, x);
 }
 
+bool ImageObjectBox(const Block& block, int i, models::Box* box, bool* from_points,
+                    std::string* error) {
+  *from_points = false;
+  if (ImageFootprint(block, i, box, error)) return true;
+  models::Box seen = models::Box::Empty();
+  int n = 0;
+  for (const Observation& o : block.observations) {
+    if (o.image != i) continue;
+    seen.Extend(block.points[o.point].Xbar);
+    ++n;
+  }
+  if (n < 4) return false;
+  const Eigen::Vector3d margin =
+      (0.05 * seen.size()).cwiseMax(Eigen::Vector3d::Constant(1e-3 * (1.0 + seen.size().norm())));
+  box->lo = seen.lo - margin;
+  box->hi = seen.hi + margin;
+  *from_points = true;
+  error->clear();
+  return true;
+}
+
 bool BuildImageTable(const Block& block, int i, models::SegmentTable* table, models::Box* box,
                      std::string* error) {
   if (!ImageFootprint(block, i, box, error)) return false;

@@ -127,6 +127,13 @@ double DefaultTolerance(const std::string& unit);
 // points that project into the image (or of all points).
 bool ImageFootprint(const Block& block, int i, models::Box* box, std::string* error);
 
+// The object-space box image `i` is tabulated over: its footprint, or —
+// where the format's edge rays miss the height planes (fisheye, convergent
+// close range) — the box of its observed points (at least 4), enlarged by
+// 5 %, as the adjustment takes it; *from_points says which.
+bool ImageObjectBox(const Block& block, int i, models::Box* box, bool* from_points,
+                    std::string* error);
+
 // The segment table of image `i` over its footprint.
 bool BuildImageTable(const Block& block, int i, models::SegmentTable* table, models::Box* box,
                      std::string* error);

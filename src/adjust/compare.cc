@@ -32,7 +32,14 @@ ImageComparison CompareImage(const Block& block, int i, const CompareOptions& op
   c.tolerance = block.ToleranceFor(image);
   models::SegmentTable table;
   models::Box box;
-  if (!BuildImageTable(block, i, &table, &box, &c.error)) return c;
+  bool from_points = false;
+  if (!ImageObjectBox(block, i, &box, &from_points, &c.error)) return c;
+  models::SegmentTableOptions table_options = block.table_options;
+  table_options.tolerance = c.tolerance;
+  if (!models::SegmentTable::Build(image.chain, box, table_options, &table, &c.error)) {
+    c.error = "image " + image.id + ": " + c.error;
+    return c;
+  }
   c.segments = table.num_segments();
   c.build_max_error = table.stats().max_error;
   c.met_tolerance = table.stats().met_tolerance;

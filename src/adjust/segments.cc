@@ -12,22 +12,9 @@ ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options
   s.image_id = image.id;
   s.unit = block.cameras[image.camera].unit;
   s.tolerance = block.ToleranceFor(image);
-  if (!ImageFootprint(block, i, &s.box, &s.error)) {
-    // Close range and wide angle: the format's edge rays need not meet the
-    // height planes (a fisheye looks at the horizon, a convergent camera at
-    // a wall). The adjustment tabulates over the box of the image's
-    // observed points then (TableManager); so does this description.
-    const std::vector<Eigen::Vector3d>& points = observed[i];
-    if (points.size() < 4) return s;
-    s.box = models::Box::Empty();
-    for (const Eigen::Vector3d& X : points) s.box.Extend(X);
-    const Eigen::Vector3d margin = (0.05 * s.box.size()).cwiseMax(
-        Eigen::Vector3d::Constant(1e-3 * (1.0 + s.box.size().norm())));
-    s.box.lo -= margin;
-    s.box.hi += margin;
-    s.box_from_points = true;
-    s.error.clear();
-  }
+  // The footprint, or for close-range and wide-angle images the box of the
+  // observed points, as the adjustment tabulates it.
+  if (!ImageObjectBox(block, i, &s.box, &s.box_from_points, &s.error)) return s;
   models::EvaluationChoiceOptions choice_options;
   choice_options.mode = block.evaluation_mode;
   choice_options.table = block.table_options;

@@ -137,3 +137,30 @@ TEST(CompareUniversalRigorous, ImageWithoutFootprintCarriesTheError) {
 
 }  // namespace
 }  // namespace uniat::adjust
+
+#include "adjust/simulate_object_systems.h"
+
+namespace uniat::adjust {
+namespace {
+
+// A convergent close-range image: its format's edges miss the planes of the
+// third coordinate, and the comparison runs over its observed points' box.
+TEST(CompareUniversalRigorous, ConvergentImageIsComparedOverItsObservedPoints) {
+  Block block = SimulateCylinderBlock(CylinderBlockOptions()).block;
+  block.images.resize(2);
+  std::vector<Observation> kept;
+  for (const Observation& o : block.observations) {
+    if (o.image < 2) kept.push_back(o);
+  }
+  block.observations = kept;
+  const std::vector<ImageComparison> results = CompareUniversalRigorous(block, {}, {});
+  ASSERT_EQ(results.size(), 2u);
+  for (const ImageComparison& c : results) {
+    EXPECT_TRUE(c.error.empty()) << c.error;
+    EXPECT_GT(c.segments, 0);
+    EXPECT_GT(c.num_points, 0);
+  }
+}
+
+}  // namespace
+}  // namespace uniat::adjust
