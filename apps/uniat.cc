@@ -4,7 +4,7 @@
 //   uniat compare PROJECT [--grid=N] [--json=FILE]
 //   uniat models [--plugin=PATH]
 //   uniat adjust PROJECT --out=DIR [solver flags]
-//   uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair --out=DIR [--seed=N]
+//   uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair|rpc-pair --out=DIR [--seed=N]
 //   uniat segments PROJECT [--image=ID] [--evaluation=...] [--json=FILE]
 
 #include <chrono>
@@ -26,6 +26,7 @@
 #include "adjust/segments.h"
 #include "adjust/simulate.h"
 #include "adjust/simulate_object_systems.h"
+#include "adjust/simulate_rpc.h"
 #include "adjust/simulate_satellite.h"
 #include "io/atomic_file.h"
 #include "io/bal.h"
@@ -33,6 +34,7 @@
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
+#include "io/rpc_writer.h"
 #include "io/text_table.h"
 #include "models/plugin.h"
 #include "models/registry.h"
@@ -84,7 +86,7 @@ constexpr const char* kUsage =
     "  uniat convert INPUT --input_format=project|bal|colmap --output_format=project|bal|colmap\n"
     "                --out=PATH\n"
     "      between uniat projects, BAL problems and COLMAP text models\n"
-    "  uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair --out=DIR [--seed=N]\n"
+    "  uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair|rpc-pair --out=DIR [--seed=N]\n"
     "      a synthetic block with its truth (data/synthetic/<kind> are seed defaults)\n"
     "  uniat segments PROJECT [--image=ID] [--evaluation=auto|table|direct] [--json=FILE]\n"
     "      per image: the segment table (count, sizes, error at unsampled points) and\n"
@@ -373,7 +375,7 @@ int RunAdjust(const std::string& project_path) {
   return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
 }
 
-constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder, pushbroom-pair";
+constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder, pushbroom-pair, rpc-pair";
 
 int RunSimulate(const std::string& kind) {
   if (FLAGS_out.empty()) return Fail("simulate: --out=DIR is required");
@@ -403,6 +405,22 @@ int RunSimulate(const std::string& kind) {
     options.fix_ephemeris = true;
     if (IsSet("seed")) options.seed = seed;
     sim = uniat::adjust::SimulatePushbroomPair(options);
+  } else if (kind == "rpc-pair") {
+    // The pushbroom pair as RPC files (<image>_RPC.TXT beside project.json)
+    // with a known affine bias; the truth's 96 RPC parameters in
+    // truth_images.json (an RPC has no projection centre for the table).
+    uniat::adjust::RpcPairOptions options;
+    if (IsSet("seed")) options.pushbroom.seed = seed;
+    const uniat::adjust::SimulatedRpcPair pair = uniat::adjust::SimulateRpcPair(options);
+    uniat::io::WriteRpcProject(FLAGS_out, pair.sim.block, pair.sim.description);
+    uniat::io::WriteTruth(FLAGS_out, pair.sim.truth);
+    std::remove((FLAGS_out + "/truth_images.txt").c_str());
+    std::cout << pair.sim.description << ": " << pair.sim.block.images.size() << " images, "
+              << pair.sim.block.points.size() << " points, " << pair.sim.block.observations.size()
+              << " observations; RPC fit error " << pair.fits[0].max_error_px << ", "
+              << pair.fits[1].max_error_px << " px (max at " << pair.fits[0].check_points
+              << " check nodes) -> " << FLAGS_out << "/project.json\n";
+    return EXIT_SUCCESS;
   } else {
     return Fail("simulate: unknown block '" + kind + "' (" + kSimulateKinds + ")");
   }

@@ -38,6 +38,7 @@ add_library(uniat_adjust
   adjust/simulate.cc
   adjust/simulate_object_systems.cc
   adjust/simulate_satellite.cc
+  adjust/simulate_rpc.cc
   adjust/simulate_convergent.cc
   adjust/universal_residual.cc
   adjust/rigorous_frame_residual.cc
@@ -55,6 +56,7 @@ add_library(uniat_io
   io/bal.cc
   io/colmap.cc
   io/rpc_file.cc
+  io/rpc_writer.cc
   io/dg_metadata.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -64,6 +64,7 @@ target_compile_definitions(io_bal_test PRIVATE
 # RPC files: real ones from ../shared/data/rpc (skipped where absent),
 # synthetic and malformed ones in tests/data/rpc.
 uniat_add_test(io rpc_file_test)
+uniat_add_test(io rpc_writer_test)
 target_compile_definitions(io_rpc_file_test PRIVATE
   UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 # DigitalGlobe/Maxar metadata + the sampled-ephemeris pushbroom on the real
@@ -76,7 +77,7 @@ target_compile_definitions(io_dg_metadata_test PRIVATE
 # uniat_io reads the demo block the adjust tests run on.
 foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
              parameter_space_test simulate_test simulate_object_systems_test
-             simulate_satellite_test)
+             simulate_satellite_test simulate_rpc_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -316,7 +317,8 @@ uniat_cli_files_test(adjust_frame_block
 # (developed coordinates) also write their points as cartesian x = U(X̄);
 # two-media's object system is cartesian already (U bends rays, not axes).
 # pushbroom-pair: satellite images in UTM (data/synthetic/pushbroom-pair/README.md).
-foreach(kind utm-block two-media cylinder pushbroom-pair)
+# rpc-pair: the same pair as RPC files with a bias (data/synthetic/rpc-pair/README.md).
+foreach(kind utm-block two-media cylinder pushbroom-pair rpc-pair)
   set(out "${UNIAT_CLI_OUT}/adjust_${kind}")
   if(kind STREQUAL "two-media")
     uniat_cli_in("${out}" "${UNIAT_CLI_ADJUST_FILES}" files)
@@ -337,7 +339,7 @@ foreach(kind utm-block two-media cylinder pushbroom-pair)
 endforeach()
 uniat_cli_test(simulate_unknown_kind
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
-         "STDERR_REGEX_1=^uniat: simulate: unknown block 'moon' \\(frame-block, utm-block, two-media, cylinder, pushbroom-pair\\)"
+         "STDERR_REGEX_1=^uniat: simulate: unknown block 'moon' \\(frame-block, utm-block, two-media, cylinder, pushbroom-pair, rpc-pair\\)"
   ARGS simulate moon "--out=${UNIAT_CLI_OUT}/moon")
 
 # BAL: adjust it directly, and convert bal -> project -> bal.
