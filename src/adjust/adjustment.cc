@@ -878,9 +878,23 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   result->point_sigma.assign(num_points, Eigen::Vector3d::Zero());
   result->image_position_sigma.assign(num_images, Eigen::Vector3d::Zero());
   result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Zero());
+  // image_params: where each entry sits (block, index), for its σ below.
+  std::vector<std::pair<const ParameterBlock*, size_t>> image_param_at;
   for (ParameterBlock& pb : space.blocks()) {
     for (size_t i = 0; i < pb.values.size(); ++i) {
-      if (pb.param_scopes[i] == models::ParamScope::kImage) continue;
+      if (pb.param_scopes[i] == models::ParamScope::kImage) {
+        if (!pb.free[i] || pb.QuaternionAt(static_cast<int>(i)) >= 0 || pb.owner < 0) continue;
+        const models::ImageChain& chain = block->images[pb.owner].chain;
+        bool centre = false;
+        for (const auto& [p, d_eye] : PositionParams(chain)) {
+          centre = centre || chain.F().model->params_info()[p].name == pb.param_names[i];
+        }
+        if (centre) continue;
+        result->image_params.push_back(
+            {block->images[pb.owner].id, pb.param_names[i], pb.values[i], 0.0, true});
+        image_param_at.push_back({&pb, i});
+        continue;
+      }
       result->camera_params.push_back({pb.name, pb.param_names[i], pb.values[i], 0.0, pb.free[i]});
     }
   }
@@ -944,6 +958,10 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
           result->image_rotation_sigma[pb.owner] =
               s0 * RotationSigma(pb, static_cast<int>(run), Cd.block(t, t, 3, 3));
         }
+      }
+      for (size_t k = 0; k < result->image_params.size(); ++k) {
+        auto it = block_sigma.find(image_param_at[k].first);
+        if (it != block_sigma.end()) result->image_params[k].sigma = it->second[image_param_at[k].second];
       }
       for (ParamEstimate& e : result->camera_params) {
         for (const auto& [pb, sig] : block_sigma) {

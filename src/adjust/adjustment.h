@@ -120,6 +120,10 @@ struct AdjustResult {
   std::vector<Eigen::Vector3d> image_position_sigma;
   std::vector<Eigen::Vector3d> image_rotation_sigma;
   std::vector<ParamEstimate> camera_params;  // camera-scope and block-scope parameters
+  // Free image-scope parameters beyond the projection centre and rotation
+  // (an RPC's bias, a pushbroom's orbit and attitude coefficients); `block`
+  // is the image's id.
+  std::vector<ParamEstimate> image_params;
   bool covariance_ok = false;
   std::string covariance_message;
   // Segment tables at the solution: segments per image and the largest

@@ -151,6 +151,10 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
   for (const auto& p : r.camera_params) {
     params.push_back({{"block", p.block}, {"name", p.name}, {"value", p.value}, {"sigma", p.sigma}, {"free", p.free}});
   }
+  json image_params = json::array();
+  for (const auto& p : r.image_params) {
+    image_params.push_back({{"image", p.block}, {"name", p.name}, {"value", p.value}, {"sigma", p.sigma}});
+  }
   json flagged = json::array();
   for (int k : r.flagged) {
     const auto& o = block.observations[k];
@@ -191,6 +195,7 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"images", images},
       {"cameras", cameras},
       {"parameters", params},
+      {"image_parameters", image_params},
       {"flagged", flagged},
       {"flag_threshold", options.flag_threshold},
       {"covariance", r.covariance_message},
@@ -313,6 +318,14 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
     md << "| " << p.block << " | " << p.name << " | " << std::setprecision(10) << p.value
        << std::setprecision(4) << " | " << (p.free ? std::to_string(p.sigma) : "") << " | "
        << (p.free ? "adjusted" : "fixed") << " |\n";
+  }
+  if (!r.image_params.empty()) {
+    md << "\n### Image parameters beyond centre and rotation\n\n| image | parameter | value | σ |\n"
+          "|---|---|---:|---:|\n";
+    for (const auto& p : r.image_params) {
+      md << "| " << p.block << " | " << p.name << " | " << std::setprecision(10) << p.value
+         << std::setprecision(4) << " | " << p.sigma << " |\n";
+    }
   }
   md << "\n## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";
   if (r.flagged.empty()) {

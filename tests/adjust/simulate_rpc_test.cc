@@ -151,8 +151,8 @@ TEST_F(RpcPairProject, BiasFreeRecoversTheBiasAndCheckPointsReachTheNoiseLevel) 
   EXPECT_LT(r.check_points.rmse_y, 3.0 * sigma[1]);
   EXPECT_LT(r.check_points.rmse_z, 3.0 * sigma[2]);
 
-  // σ of the bias estimates over more realisations (AdjustResult has no σ
-  // for image-scope parameters): the seed-17 estimate (the shipped data's)
+  // σ of the bias estimates over more realisations (and the adjustment's
+  // own σ checked against that spread): the seed-17 estimate (the shipped data's)
   // within 3σ of the truth and the mean of all within 4σ/√21 (testing each
   // of 21 × 16 estimates at 3σ would fail about once by chance). The
   // shifts a0, b0 act at (line_r, sample_r) = 0, the image corner, and
@@ -194,6 +194,16 @@ TEST_F(RpcPairProject, BiasFreeRecoversTheBiasAndCheckPointsReachTheNoiseLevel) 
       EXPECT_LT(std::abs(mean - truth[i]), 4.0 * sd / std::sqrt(kRuns + 1.0))
           << "image " << k << " " << name;
       if (i >= 6) EXPECT_LT(sd, 0.3);
+      // The adjustment's own σ of the six terms agrees with their spread
+      // over the realisations (21 runs: the spread itself is good to ~16 %).
+      if (i < 6) {
+        double sigma = 0.0;
+        for (const ParamEstimate& e : r.image_params) {
+          if (e.block == project.block.images[k].id && e.name == kBiasNames[i]) sigma = e.sigma;
+        }
+        EXPECT_GT(sigma, 0.6 * sd) << "image " << k << " " << name;
+        EXPECT_LT(sigma, 1.6 * sd) << "image " << k << " " << name;
+      }
     }
   }
 }
