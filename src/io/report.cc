@@ -367,17 +367,30 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
   images << std::setprecision(12);
   images << "# uniat adjusted orientations; angles in " << angle << "\n"
          << "# id X0 Y0 Z0 omega phi kappa sigma_X0 sigma_Y0 sigma_Z0 sigma_omega sigma_phi sigma_kappa\n";
+  int without_row = 0;
   for (size_t j = 0; j < block.images.size(); ++j) {
     const auto& image = block.images[j];
     double opk[3] = {std::nan(""), std::nan(""), std::nan("")};
     ImageAngles(image, project.angle_unit, opk);
     const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
     const Eigen::Vector3d centre = adjust::ObjectCentre(image);  // X̄, as files give it
+    // A taking model without a centre or rotation of its own (RPC, pushbroom)
+    // has no row here: its parameters are under "image_parameters".
+    if (!centre.allFinite() || !std::isfinite(opk[0]) || !std::isfinite(opk[1]) ||
+        !std::isfinite(opk[2])) {
+      ++without_row;
+      continue;
+    }
     images << image.id << " " << centre[0] << " " << centre[1] << " "
            << centre[2] << " " << opk[0] << " " << opk[1] << " " << opk[2] << std::setprecision(6)
            << " " << r.image_position_sigma[j][0] << " " << r.image_position_sigma[j][1] << " "
            << r.image_position_sigma[j][2] << " " << sr[0] << " " << sr[1] << " " << sr[2]
            << std::setprecision(12) << "\n";
+  }
+  if (without_row > 0) {
+    images << "# " << without_row
+           << " image(s) whose taking model has no centre and rotation of its own (RPC, "
+              "pushbroom): see image_parameters in report.json\n";
   }
   std::ostringstream points;
   points << std::setprecision(12);

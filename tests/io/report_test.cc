@@ -347,6 +347,16 @@ TEST(RpcValidityWarnings, OneLinePerObservationOutsideTheBoxNamingTheCoordinate)
   EXPECT_EQ(j["rpc_validity_warnings"].get<std::vector<std::string>>(), w);
   EXPECT_EQ(j["rpc_bias"].size(), 1u);
   EXPECT_EQ(j["rpc_bias"][0]["image"], "105");
+  // images.txt has no row of NaN for it, only a comment saying where it is.
+  r.point_sigma.assign(block.points.size(), Eigen::Vector3d::Zero());
+  ScopedTempDir out;
+  WriteAdjustmentOutputs(out.path(), project, adjust::AdjustOptions{}, r);
+  const std::string images = ReadTextFile(out.File("images.txt"));
+  EXPECT_EQ(images.find("nan"), std::string::npos) << images;
+  EXPECT_EQ(images.find("\n105 "), std::string::npos) << images;
+  EXPECT_NE(images.find("# 1 image(s) whose taking model has no centre and rotation"),
+            std::string::npos)
+      << images;
 }
 
 // A frame block has no RPC image: no warnings, no summary row, no bias table.
