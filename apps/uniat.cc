@@ -398,23 +398,20 @@ int RunSimulate(const std::string& kind) {
     if (IsSet("seed")) options.seed = seed;
     sim = uniat::adjust::SimulateCylinderBlock(options);
   } else if (kind == "pushbroom-pair") {
-    // Project files carry no priors on pushbroom coefficients: the ephemeris
-    // (C0 C1) is fixed at its noisy values, the attitude adjusted.
+    // The simulator's defaults: the ephemeris and attitude as weighted
+    // observations (priors.txt), all of them adjusted.
     uniat::adjust::PushbroomPairOptions options;
-    options.ephemeris_priors = false;
-    options.fix_ephemeris = true;
     if (IsSet("seed")) options.seed = seed;
     sim = uniat::adjust::SimulatePushbroomPair(options);
   } else if (kind == "rpc-pair") {
     // The pushbroom pair as RPC files (<image>_RPC.TXT beside project.json)
     // with a known affine bias; the truth's 96 RPC parameters in
-    // truth_images.json (an RPC has no projection centre for the table).
+    // truth_images.json (truth_images.txt has no row for an RPC).
     uniat::adjust::RpcPairOptions options;
     if (IsSet("seed")) options.pushbroom.seed = seed;
     const uniat::adjust::SimulatedRpcPair pair = uniat::adjust::SimulateRpcPair(options);
     uniat::io::WriteRpcProject(FLAGS_out, pair.sim.block, pair.sim.description);
     uniat::io::WriteTruth(FLAGS_out, pair.sim.truth);
-    std::remove((FLAGS_out + "/truth_images.txt").c_str());
     std::cout << pair.sim.description << ": " << pair.sim.block.images.size() << " images, "
               << pair.sim.block.points.size() << " points, " << pair.sim.block.observations.size()
               << " observations; RPC fit error " << pair.fits[0].max_error_px << ", "

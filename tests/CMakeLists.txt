@@ -217,6 +217,10 @@ uniat_cli_test(unknown_parameter
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
          "STDERR_REGEX_1=^uniat: [^\n]*/bad_param.json:8: model 'frame' has no parameter 'focal'"
   ARGS compare "${UNIAT_CLI_DATA}/bad_param.json")
+uniat_cli_test(bad_prior_row
+  CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
+         "STDERR_REGEX_1=^uniat: [^\n]*/bad_priors.txt:2: 'sigma' must be > 0, got -1"
+  ARGS compare "${PROJECT_SOURCE_DIR}/tests/io/data/bad_priors.json")
 uniat_cli_test(number_overflow_in_json
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON
          "STDERR_REGEX_1=^uniat: [^\n]*/overflow.json:7: "
@@ -327,11 +331,17 @@ foreach(kind utm-block two-media cylinder pushbroom-pair rpc-pair)
     uniat_cli_in("${out}" "${UNIAT_CLI_ADJUST_FILES}|points_cartesian.txt" files)
     set(wrote "STDOUT_REGEX_3=\nwrote [^\n]*points_cartesian.txt}\n")
   endif()
+  # pushbroom-pair: its ephemeris (C0) comes as priors (priors.txt).
+  set(datum "")
+  if(kind STREQUAL "pushbroom-pair")
+    set(datum "STDOUT_REGEX_4=\ndatum: control points and projection-centre priors\n")
+  endif()
   uniat_cli_files_test(adjust_${kind}
     CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${out}"
            "STDOUT_REGEX_1=Termination: CONVERGENCE"
            "STDOUT_REGEX_2=\nsigma0 (0\\.9[0-9]*|1\\.0[0-9]*|1), "
            "${wrote}"
+           ${datum}
            "FILES_EXIST=${files}"
            "FILE_REGEX_FILE=${out}/report.md"
            "FILE_REGEX=## Object system"

@@ -62,10 +62,10 @@ struct PushbroomPairOptions {
   // values are observations of the 12 adjustable coefficients with the σ
   // above (ParamPrior; a satellite adjustment weights its ephemeris: without
   // it C0 and the attitude angles are nearly collinear over a 4° field of
-  // view, σ(C0) reaches kilometres and the solver crawls). fix_ephemeris:
-  // C0 and C1 are fixed at their (noisy) start values and the attitude
-  // offsets and rates absorb the position error (what a project file can
-  // say: it has no priors on pushbroom coefficients; `uniat simulate`).
+  // view, σ(C0) reaches kilometres and the solver crawls; a project file
+  // carries them in its "priors" table, as `uniat simulate` writes them).
+  // fix_ephemeris: C0 and C1 are fixed at their (noisy) start values and the
+  // attitude offsets and rates absorb the position error.
   bool ephemeris_priors = true;
   bool fix_ephemeris = false;
   // Mixed block: this many aerial frame images (two strips over the scene

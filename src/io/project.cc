@@ -1,6 +1,7 @@
 #include "io/project.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -371,6 +372,27 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
 
 }  // namespace
 
+bool CentreParams(const models::TakingModel& F, const std::vector<double>& params,
+                  std::array<int, 3>* index) {
+  Eigen::Vector3d eye;
+  models::ParamJacobian<3> eye_p;
+  if (!F.ProjectionCentre(params.data(), &eye, &eye_p)) return false;
+  std::vector<double> moved = params;
+  if (!F.SetProjectionCentre(moved.data(), eye + Eigen::Vector3d(1.0, 2.0, 3.0))) return false;
+  index->fill(-1);
+  for (int p = 0; p < static_cast<int>(params.size()); ++p) {
+    if (moved[p] == params[p]) continue;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
+      if (p < eye_p.cols() && eye_p.col(p) == e) axis = a;
+    }
+    if (axis < 0 || (*index)[axis] >= 0) return false;  // not a coordinate of the centre
+    (*index)[axis] = p;
+  }
+  return (*index)[0] >= 0 && (*index)[1] >= 0 && (*index)[2] >= 0;
+}
+
 double RadiansPer(AngleUnit unit) {
   switch (unit) {
     case AngleUnit::kRad:
@@ -413,7 +435,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   CheckKeys(doc, root, "",
             {"uniat_project", "description", "angle_unit", "object_system",
              "reference_object_system", "height_range", "segments",
-             "cameras", "images", "points", "observations", "control", "gnss", "attitude", "adjustment"},
+             "cameras", "images", "points", "observations", "control", "gnss", "priors", "attitude", "adjustment"},
             "project");
   if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
   if (!root["angle_unit"].is_string() ||
@@ -807,42 +829,181 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     }
   }
 
-  if (const std::string file = table_path("gnss"); !file.empty()) {
-    // A GNSS centre is given in X̄ and becomes a prior on F's centre in x
-    // through the start values of U: a U that is itself adjusted would move
-    // x under it. Refused rather than silently biased.
+  // Priors on F's parameters (block.param_priors) from the gnss and priors
+  // tables, each with the row it came from (checked against the freedom
+  // once the "adjustment" settings are read: fixed_images fixes more).
+  struct PriorSource {
+    std::string file;
+    int line = 0;
+    bool from_priors_table = false;  // (GNSS rows on fixed centres: Adjust refuses them)
+  };
+  std::vector<PriorSource> prior_sources;  // parallel to block.param_priors
+  // A centre given in X̄ becomes priors on F's centre in x through the start
+  // values of U: a viewpoint-free U that is itself adjusted would move x
+  // under it. Refused rather than silently biased.
+  auto refuse_adjusted_U = [&](const std::string& key, const std::string& what) {
     for (size_t i = 0; i < U.size() && !centres_cartesian; ++i) {
       if (U[i].model->uses_eye() || i >= block.object_system_freedom.size()) continue;
       for (const auto& info : U[i].model->params_info()) {
         if (block.object_system_freedom[i].IsFree(info.name, info.adjustable)) {
-          doc.Fail("/gnss", "GNSS priors cannot be combined with the adjusted object-system "
+          doc.Fail("/" + key, what + " cannot be combined with the adjusted object-system "
                             "parameter '" + info.name + "' of '" + U[i].model->name() +
                             "' (the priors are given in the object system): fix it");
         }
       }
     }
-    std::set<int> seen;
+  };
+  // Priors on the centre parameters of image j (CentreParams) for the
+  // centre Xbar given in X̄ (like the images' centres), σ in m along the
+  // axes of x: block.param_priors[at .. at + 2] (appended at the end).
+  auto put_centre_priors = [&](const std::string& file, const std::array<int, 3>& lines, int j,
+                               const std::string& id, const Eigen::Vector3d& Xbar,
+                               const Eigen::Vector3d& sigma, bool from_priors_table, size_t at) {
+    const int line = lines[0];
+    const models::Stage<models::TakingModel>& F = block.images[j].chain.F();
+    std::array<int, 3> index;
+    if (!CentreParams(*F.model, F.params, &index)) {
+      throw ReadError(file, line, "image '" + id + "': its taking model '" + F.model->name() +
+                                      "' has no projection centre for a prior");
+    }
+    Eigen::Vector3d x = Xbar;
+    std::vector<double> values = F.params;
+    if ((!centres_cartesian && !models::CentreToCartesian(U, Xbar, &x)) ||
+        !F.model->SetProjectionCentre(values.data(), x)) {
+      throw ReadError(file, line, "image '" + id + "': the prior's centre is outside the object system");
+    }
+    for (int a = 0; a < 3; ++a) {
+      const adjust::ParamPrior prior = {j, F.model->params_info()[index[a]].name, values[index[a]],
+                                        sigma[a]};
+      const PriorSource source = {file, lines[a], from_priors_table};
+      if (at + a < block.param_priors.size()) {
+        block.param_priors[at + a] = prior;
+        prior_sources[at + a] = source;
+      } else {
+        block.param_priors.push_back(prior);
+        prior_sources.push_back(source);
+      }
+    }
+  };
+
+  std::map<int, int> gnss_line;  // image -> its GNSS row
+  std::string gnss_file;
+  if (const std::string file = table_path("gnss"); !file.empty()) {
+    refuse_adjusted_U("gnss", "GNSS priors");
+    gnss_file = file;
     for (const TableRow& row : ReadTable(file)) {
       if (row.fields.size() != 7) throw ReadError(file, row.line, "expected 'image X0 Y0 Z0 sigmaX sigmaY sigmaZ'");
       const int j = find_image(file, row);
-      if (!seen.insert(j).second) {
+      if (!gnss_line.emplace(j, row.line).second) {
         throw ReadError(file, row.line, "duplicate GNSS prior for image '" + row.fields[0] + "'");
       }
       const char* names[3] = {"X0", "Y0", "Z0"};
-      Eigen::Vector3d value;
+      Eigen::Vector3d value, sigma;
       for (int a = 0; a < 3; ++a) value[a] = ParseNumber(file, row, 1 + a, names[a]);
-      // Given in X̄ like the images' centres; F's X0 Y0 Z0 are in x.
-      if (!centres_cartesian && !models::CentreToCartesian(U, value, &value)) {
-        throw ReadError(file, row.line, "image '" + row.fields[0] +
-                                            "': the GNSS centre is outside the object system");
+      for (int a = 0; a < 3; ++a) sigma[a] = positive(file, row, 4 + a, std::string("sigma") + "XYZ"[a]);
+      put_centre_priors(file, {row.line, row.line, row.line}, j, row.fields[0], value, sigma, false,
+                        block.param_priors.size());
+    }
+  }
+
+  if (const std::string file = table_path("priors"); !file.empty()) {
+    // One row per parameter; the centre parameters of an image come as a
+    // complete triple (a centre in X̄), converted together once all rows are
+    // read, and take the place of the triple's first row.
+    struct CentreRows {
+      Eigen::Vector3d value = Eigen::Vector3d::Zero(), sigma = Eigen::Vector3d::Zero();
+      std::array<int, 3> line = {0, 0, 0};
+      int first_line = 0;
+      size_t at = 0;  // where in block.param_priors
+    };
+    std::map<int, CentreRows> centres;
+    std::vector<int> centre_order;  // images in the order of their first centre row
+    std::map<std::pair<std::string, std::string>, int> seen;  // (owner, param) -> line
+    for (const TableRow& row : ReadTable(file)) {
+      if (row.fields.size() != 4) throw ReadError(file, row.line, "expected 'image param value sigma'");
+      const int j = find_image(file, row);
+      const std::string& id = row.fields[0];
+      const std::string& name = row.fields[1];
+      const models::Stage<models::TakingModel>& F = block.images[j].chain.F();
+      const models::TakingModel& model = *F.model;
+      const int index = model.ParamIndex(name);
+      const bool quaternion = name == "qw" || name == "qx" || name == "qy" || name == "qz";
+      if ((HasQuaternion(model) && (quaternion || name == "omega" || name == "phi" || name == "kappa"))) {
+        throw ReadError(file, row.line, "image '" + id + "': a prior on the rotation ('" + name +
+                                            "') goes in the attitude table (omega phi kappa)");
       }
-      for (int a = 0; a < 3; ++a) {
-        if (block.images[j].chain.F().model->ParamIndex(names[a]) < 0) {
-          throw ReadError(file, row.line, "image '" + row.fields[0] + "': its taking model has no " + names[a]);
+      if (index < 0) {
+        std::string names;
+        for (const auto& p : model.params_info()) names += (names.empty() ? "" : " ") + p.name;
+        throw ReadError(file, row.line, "image '" + id + "': taking model '" + model.name() +
+                                            "' has no parameter '" + name + "' (it has: " + names + ")");
+      }
+      const models::ParamInfo& info = model.params_info()[index];
+      // A camera-level parameter is one unknown for all images of the camera.
+      const std::string owner = info.scope == models::ParamScope::kCamera
+                                    ? "camera '" + block.cameras[block.images[j].camera].id + "'"
+                                    : "image '" + id + "'";
+      if (auto [it, inserted] = seen.emplace(std::make_pair(owner, name), row.line); !inserted) {
+        throw ReadError(file, row.line, "duplicate prior on '" + name + "' of " + owner +
+                                            " (line " + std::to_string(it->second) + ")");
+      }
+      double value = ParseNumber(file, row, 2, "value");
+      double sigma = positive(file, row, 3, "sigma");
+      std::array<int, 3> centre_index;
+      int axis = -1;
+      if (CentreParams(model, F.params, &centre_index)) {
+        for (int a = 0; a < 3; ++a) axis = centre_index[a] == index ? a : axis;
+      }
+      if (axis >= 0) {
+        if (auto g = gnss_line.find(j); g != gnss_line.end()) {
+          throw ReadError(file, row.line, "image '" + id + "': the prior on its projection centre '" +
+                                              name + "' duplicates its GNSS row (" + gnss_file + ":" +
+                                              std::to_string(g->second) + ")");
         }
-        block.param_priors.push_back({j, names[a], value[a],
-                                      positive(file, row, 4 + a, std::string("sigma") + "XYZ"[a])});
+        auto [c, first] = centres.emplace(j, CentreRows{});
+        if (first) {
+          c->second.first_line = row.line;
+          c->second.at = block.param_priors.size();
+          centre_order.push_back(j);
+          block.param_priors.resize(block.param_priors.size() + 3);  // filled below
+          prior_sources.resize(prior_sources.size() + 3);
+        }
+        c->second.value[axis] = value;  // F's parameter as the files give it (X̄)
+        c->second.sigma[axis] = sigma;  // m along x
+        c->second.line[axis] = row.line;
+        continue;
       }
+      if (info.unit == "rad") {  // value and σ in the file's angle unit
+        value *= RadiansPer(unit);
+        sigma *= RadiansPer(unit);
+      }
+      block.param_priors.push_back({j, name, value, sigma});
+      prior_sources.push_back({file, row.line, true});
+    }
+    if (!centres.empty()) refuse_adjusted_U("priors", "projection-centre priors");
+    for (const int j : centre_order) {
+      const CentreRows& c = centres.at(j);
+      const models::Stage<models::TakingModel>& F = block.images[j].chain.F();
+      std::array<int, 3> index;
+      CentreParams(*F.model, F.params, &index);
+      std::string missing;
+      for (int a = 0; a < 3; ++a) {
+        if (c.line[a] == 0) missing += (missing.empty() ? "" : " ") + F.model->params_info()[index[a]].name;
+      }
+      if (!missing.empty()) {
+        throw ReadError(file, c.first_line,
+                        "image '" + block.images[j].id + "': a prior on the projection centre needs all of " +
+                            F.model->params_info()[index[0]].name + " " +
+                            F.model->params_info()[index[1]].name + " " +
+                            F.model->params_info()[index[2]].name +
+                            " (a centre in the object system; missing " + missing + ")");
+      }
+      // The values are F's centre parameters as the files give them (X̄).
+      std::vector<double> given = F.params;
+      for (int a = 0; a < 3; ++a) given[index[a]] = c.value[a];
+      Eigen::Vector3d Xbar;
+      F.model->ProjectionCentre(given.data(), &Xbar, nullptr);
+      put_centre_priors(file, c.line, j, block.images[j].id, Xbar, c.sigma, true, c.at);
     }
   }
 
@@ -915,6 +1076,29 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     }
     std::string error;
     if (!o.Check(&error)) doc.Fail("/adjustment", error);
+  }
+
+  // A prior on a parameter the adjustment keeps fixed would weigh nothing
+  // (Adjust refuses it): refused at its row, after fixed_images.
+  for (size_t k = 0; k < block.param_priors.size(); ++k) {
+    if (!prior_sources[k].from_priors_table) continue;
+    const adjust::ParamPrior& prior = block.param_priors[k];
+    const adjust::Image& image = block.images[prior.image];
+    const models::TakingModel& model = *image.chain.F().model;
+    const models::ParamInfo& info = model.params_info()[model.ParamIndex(prior.param)];
+    const bool camera_scope = info.scope == models::ParamScope::kCamera;
+    const adjust::ParamFreedom& freedom =
+        camera_scope ? block.cameras[image.camera].freedom : image.freedom;
+    if (!freedom.IsFree(prior.param, info.adjustable)) {
+      throw ReadError(prior_sources[k].file, prior_sources[k].line,
+                      "image '" + image.id + "': a prior on '" + prior.param +
+                          "', which the adjustment keeps fixed (" +
+                          (info.adjustable ? "a \"fixed\" list or fixed_images names it"
+                                           : "fixed by default: free it in the " +
+                                                 std::string(camera_scope ? "camera's" : "image's") +
+                                                 " \"free\" list") +
+                          ")");
+    }
   }
 
   if (root.contains("observations") && block.observations.empty()) {

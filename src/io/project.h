@@ -13,14 +13,19 @@
 // For an adjustment: "observations" (table `image point x y [σx σy]`, σ
 // defaulting to the camera's "sigma"), "control" (table `point X Y Z σX σY
 // σZ [check]`), "gnss" (table `image X0 Y0 Z0 σX σY σZ`), "attitude" (table
-// `image omega phi kappa σω σφ σκ`, angle unit of the file), "free"/"fixed"
+// `image omega phi kappa σω σφ σκ`, angle unit of the file), "priors" (table
+// `image param value σ`: a prior on any free parameter of the image's taking
+// model, in the file's units; the projection centre's parameters as a
+// complete triple in X̄ like "gnss", σ in m along x), "free"/"fixed"
 // lists on cameras, images and object-system transforms, and "adjustment"
 // settings.
 
 #ifndef UNIAT_IO_PROJECT_H_
 #define UNIAT_IO_PROJECT_H_
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "adjust/adjustment.h"
 #include "adjust/block.h"
@@ -32,6 +37,14 @@ enum class AngleUnit { kRad, kDeg, kGon };
 // Radians per unit.
 double RadiansPer(AngleUnit unit);
 bool ParseAngleUnit(const std::string& text, AngleUnit* unit);
+
+// The parameters of F that hold its projection centre (those
+// TakingModel::SetProjectionCentre moves): (*index)[a] holds axis a of the
+// centre (frame: X0 Y0 Z0; pushbroom: C0x C0y C0z), each a coordinate of it
+// (∂centre/∂p a unit vector). False if F has no centre of three such
+// parameters (RPC). The "gnss" and "priors" tables give them in X̄.
+bool CentreParams(const models::TakingModel& F, const std::vector<double>& params,
+                  std::array<int, 3>* index);
 
 struct Project {
   std::string path;  // the project file

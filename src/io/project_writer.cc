@@ -1,5 +1,6 @@
 #include "io/project_writer.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
+#include "io/project.h"
 #include "models/rotation.h"
 
 namespace uniat::io {
@@ -180,8 +182,8 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   project["points"] = "points.txt";
   project["observations"] = "observations.txt";
 
-  std::ostringstream images, points, observations, control, gnss;
-  for (auto* s : {&images, &points, &observations, &control, &gnss}) *s << std::setprecision(12);
+  std::ostringstream images, points, observations, control, gnss, priors;
+  for (auto* s : {&images, &points, &observations, &control, &gnss, &priors}) *s << std::setprecision(12);
   images << "# start values; angles in deg\n# id camera X0 Y0 Z0 omega phi kappa\n";
   for (const auto& image : block.images) ImageRow(images, image, true, block);
   points << "# start values\n# id X Y Z\n";
@@ -205,32 +207,92 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
     observations << block.images[o.image].id << " " << block.points[o.point].id << " " << o.xp[0] << " "
                  << o.xp[1] << " " << o.sigma[0] << " " << o.sigma[1] << "\n";
   }
-  // GNSS: priors on X0 Y0 Z0 of the same image, in order.
+  // Priors: a complete triple on an image's centre parameters (CentreParams)
+  // as its centre in X̄ — a frame's X0 Y0 Z0 in gnss.txt, another model's
+  // (a pushbroom's C0x C0y C0z) as three rows of priors.txt — and every
+  // other prior as a row of priors.txt in the file's units (angles in deg).
   gnss << "# image X0 Y0 Z0 sigma_X sigma_Y sigma_Z\n";
-  bool has_gnss = false;
-  if (block.param_priors.size() % 3 != 0) {
-    throw std::runtime_error("WriteProject: priors other than X0 Y0 Z0 triples are not written");
-  }
-  for (size_t k = 0; k + 2 < block.param_priors.size(); k += 3) {
-    const auto& a = block.param_priors[k];
-    const auto& b = block.param_priors[k + 1];
-    const auto& c = block.param_priors[k + 2];
-    if (a.param != "X0" || b.param != "Y0" || c.param != "Z0" || a.image != b.image || a.image != c.image) {
-      throw std::runtime_error("WriteProject: priors other than X0 Y0 Z0 triples are not written");
+  priors << "# image param value sigma   (angles in deg; a centre in the object system, sigma in m)\n";
+  bool has_gnss = false, has_priors = false;
+  std::vector<bool> written(block.param_priors.size(), false);
+  for (size_t k = 0; k < block.param_priors.size(); ++k) {
+    if (written[k]) continue;
+    const adjust::ParamPrior& prior = block.param_priors[k];
+    const adjust::Image& image = block.images[prior.image];
+    const auto& F = image.chain.F();
+    const int index = F.model->ParamIndex(prior.param);
+    if (index < 0) {
+      throw std::runtime_error("WriteProject: image " + image.id + " has no parameter '" + prior.param +
+                               "' for a prior");
     }
-    const Eigen::Vector3d value =
-        adjust::ObjectCentre(block.images[a.image], Eigen::Vector3d(a.value, b.value, c.value));
-    gnss << block.images[a.image].id << " " << value[0] << " " << value[1] << " " << value[2] << " " << a.sigma
-         << " " << b.sigma << " " << c.sigma << "\n";
-    has_gnss = true;
+    std::array<int, 3> centre;
+    int axis = -1;
+    if (CentreParams(*F.model, F.params, &centre)) {
+      for (int a = 0; a < 3; ++a) axis = centre[a] == index ? a : axis;
+    }
+    if (axis < 0) {
+      const auto& info = F.model->params_info()[index];
+      const double to_file = info.unit == "rad" ? 1.0 / kDeg : 1.0;
+      priors << image.id << " " << prior.param << " " << prior.value * to_file << " "
+             << prior.sigma * to_file << "\n";
+      has_priors = true;
+      written[k] = true;
+      continue;
+    }
+    // The triple: the image's priors on all three centre parameters.
+    std::array<size_t, 3> member;
+    member.fill(block.param_priors.size());
+    for (size_t m = k; m < block.param_priors.size(); ++m) {
+      const adjust::ParamPrior& q = block.param_priors[m];
+      if (q.image != prior.image || written[m]) continue;
+      for (int a = 0; a < 3; ++a) {
+        if (q.param == F.model->params_info()[centre[a]].name && member[a] == block.param_priors.size()) {
+          member[a] = m;
+        }
+      }
+    }
+    std::vector<double> values = F.params;
+    for (int a = 0; a < 3; ++a) {
+      if (member[a] == block.param_priors.size()) {
+        throw std::runtime_error("WriteProject: image " + image.id + ": a prior on " + prior.param +
+                                 " without one on " + F.model->params_info()[centre[a]].name +
+                                 " (the files give a projection centre as a complete triple)");
+      }
+      values[centre[a]] = block.param_priors[member[a]].value;
+      written[member[a]] = true;
+    }
+    Eigen::Vector3d x;
+    F.model->ProjectionCentre(values.data(), &x, nullptr);
+    const Eigen::Vector3d Xbar = adjust::ObjectCentre(image, x);  // as files give it
+    if (!Xbar.allFinite() || !F.model->SetProjectionCentre(values.data(), Xbar)) {
+      throw std::runtime_error("WriteProject: image " + image.id +
+                               ": its centre prior has no place in the object system");
+    }
+    const bool frame_like = F.model->params_info()[centre[0]].name == "X0" &&
+                            F.model->params_info()[centre[1]].name == "Y0" &&
+                            F.model->params_info()[centre[2]].name == "Z0";
+    if (frame_like) {
+      gnss << image.id << " " << Xbar[0] << " " << Xbar[1] << " " << Xbar[2];
+      for (int a = 0; a < 3; ++a) gnss << " " << block.param_priors[member[a]].sigma;
+      gnss << "\n";
+      has_gnss = true;
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        priors << image.id << " " << F.model->params_info()[centre[a]].name << " " << values[centre[a]]
+               << " " << block.param_priors[member[a]].sigma << "\n";
+      }
+      has_priors = true;
+    }
   }
   if (has_control) project["control"] = "control.txt";
   if (has_gnss) project["gnss"] = "gnss.txt";
+  if (has_priors) project["priors"] = "priors.txt";
   if (!inline_images) WriteFileAtomically(Path(dir, "images.txt"), images.str());
   WriteFileAtomically(Path(dir, "points.txt"), points.str());
   WriteFileAtomically(Path(dir, "observations.txt"), observations.str());
   if (has_control) WriteFileAtomically(Path(dir, "control.txt"), control.str());
   if (has_gnss) WriteFileAtomically(Path(dir, "gnss.txt"), gnss.str());
+  if (has_priors) WriteFileAtomically(Path(dir, "priors.txt"), priors.str());
   WriteFileAtomically(Path(dir, "project.json"), project.dump(2) + "\n");
 }
 
@@ -238,7 +300,21 @@ void WriteTruth(const std::string& dir, const adjust::Block& truth) {
   MakeDir(dir);
   std::ostringstream images, points;
   images << std::setprecision(12) << "# true orientations; angles in deg\n# id X0 Y0 Z0 omega phi kappa\n";
-  for (const auto& image : truth.images) ImageRow(images, image, false, truth);
+  int without_row = 0;
+  for (const auto& image : truth.images) {
+    // A taking model without a centre and rotation of its own (RPC,
+    // pushbroom) has no row: its parameters are in truth_images.json.
+    if (!adjust::ObjectCentre(image).allFinite() || image.chain.F().model->ParamIndex("qw") < 0) {
+      ++without_row;
+      continue;
+    }
+    ImageRow(images, image, false, truth);
+  }
+  if (without_row > 0) {
+    images << "# " << without_row
+           << " image(s) whose taking model has no centre and rotation of its own (RPC, "
+              "pushbroom): see truth_images.json\n";
+  }
   points << std::setprecision(12) << "# true object points\n# id X Y Z kind\n";
   for (const auto& p : truth.points) {
     points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << " "

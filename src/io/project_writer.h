@@ -13,12 +13,19 @@
 namespace uniat::io {
 
 // Writes dir/project.json, images.txt, points.txt, observations.txt and,
-// when the block has them, control.txt and gnss.txt. `description` goes into
-// the project file. Throws std::runtime_error.
+// when the block has them, control.txt, gnss.txt (priors on a frame's X0 Y0
+// Z0, as the centre in X̄) and priors.txt (every other prior, in the file's
+// units: angles in deg, other centre triples such as a pushbroom's C0 in X̄).
+// `description` goes into the project file. Throws std::runtime_error (and
+// writes no file) for priors the files cannot carry: on a parameter the
+// model lacks, or on part of a projection centre.
 void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description);
 
 // Writes the true values: dir/truth_images.txt (id X0 Y0 Z0 omega phi kappa,
-// deg), dir/truth_points.txt (id X Y Z kind) and dir/truth_cameras.json.
+// deg; no row, but a comment, for images without a centre and rotation of
+// their own: RPC, pushbroom), dir/truth_images.json (every parameter of the
+// images the table cannot carry), dir/truth_points.txt (id X Y Z kind) and
+// dir/truth_cameras.json.
 void WriteTruth(const std::string& dir, const adjust::Block& truth);
 
 }  // namespace uniat::io

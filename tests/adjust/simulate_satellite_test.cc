@@ -259,12 +259,13 @@ TEST(PushbroomPair, UniversalAndRigorousResidualsRecoverTheTruth) {
             << t_table << " s (solve " << rt.seconds << " s, " << rt.table_builds << " builds)\n";
 }
 
-// What `uniat simulate pushbroom-pair` writes (project files carry no priors
-// on pushbroom coefficients): C0 C1 fixed at the noisy ephemeris, the
-// attitude offsets and rates free without priors; they absorb the position
-// error (a 10 m shift and a 1.2e-5 rad rotation differ by ~1 % across the
-// 4° field of view), so the points still come out at the noise.
-TEST(PushbroomPair, EphemerisFixedAttitudeFreeAsShipped) {
+// The alternative to the ephemeris priors (fix_ephemeris; `uniat simulate
+// pushbroom-pair` writes the priors, tests/io/project_adjustment_test.cc
+// ShippedPushbroomPair): C0 C1 fixed at the noisy ephemeris, the attitude
+// offsets and rates free without priors; they absorb the position error (a
+// 10 m shift and a 1.2e-5 rad rotation differ by ~1 % across the 4° field
+// of view), so the points still come out at the noise.
+TEST(PushbroomPair, EphemerisFixedAttitudeFree) {
   PushbroomPairOptions options;
   options.ephemeris_priors = false;
   options.fix_ephemeris = true;

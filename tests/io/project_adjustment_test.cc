@@ -24,6 +24,7 @@
 #include "io/rpc_file.h"
 #include "io/read_error.h"
 #include "io_test_util.h"
+#include "models/chain.h"
 #include "models/map_projection_transform.h"
 #include "models/rotation.h"
 #include "models/rpc_model.h"
@@ -541,6 +542,334 @@ TEST_F(AdjustmentInputs, EmptyObservationTableIsAnError) {
   } catch (const ReadError& e) {
     EXPECT_NE(std::string(e.what()).find("observations"), std::string::npos) << e.what();
   }
+}
+
+// ---------------------------------------------------------------------------
+// The priors table (`image param value sigma`): priors on any free parameter
+// of an image's taking model, in the file's units. Frame rows on the fixture
+// above; a pushbroom pair in UTM (PushbroomPriors below) for angles and
+// projection-centre triples in X̄.
+
+TEST_F(AdjustmentInputs, PriorsOnCameraParametersAndCentreTriples) {
+  // Image 1 gives its centre here instead of in gnss.txt; image 2 keeps its
+  // GNSS row. c is the camera's (free in the fixture).
+  json_ = Edit(kJson, "  \"gnss\": \"gnss.txt\",\n",
+               "  \"gnss\": \"gnss.txt\",\n  \"priors\": \"priors.txt\",\n");
+  tables_["gnss.txt"] = Edit(kGnss, "1 0.1 -0.1 1000.2 0.05 0.06 0.07\n", "");
+  tables_["priors.txt"] =
+      "# image param value sigma\n"
+      "1 Z0 1000.2 0.07\n"
+      "1 c 100.5 0.2   # focal length\n"
+      "\n"
+      "1 X0 0.1 0.05\n"
+      "1 Y0 -0.1 0.06\n";
+  const Project p = Read();
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.param_priors.size(), 7u);
+  // gnss first (image 2), then the priors table in file order, the centre
+  // triple (in axis order) where its first row is.
+  const struct {
+    int image;
+    const char* param;
+    double value, sigma;
+  } expected[7] = {{1, "X0", 400.0, 0.05}, {1, "Y0", 0.0, 0.05},  {1, "Z0", 999.9, 0.1},
+                   {0, "X0", 0.1, 0.05},   {0, "Y0", -0.1, 0.06}, {0, "Z0", 1000.2, 0.07},
+                   {0, "c", 100.5, 0.2}};
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(b.param_priors[k].image, expected[k].image) << k;
+    EXPECT_EQ(b.param_priors[k].param, expected[k].param) << k;
+    EXPECT_EQ(b.param_priors[k].value, expected[k].value) << k;  // cartesian U: as given
+    EXPECT_EQ(b.param_priors[k].sigma, expected[k].sigma) << k;
+  }
+  const std::set<std::string> inputs(p.input_files.begin(), p.input_files.end());
+  EXPECT_TRUE(inputs.count(dir_.File("priors.txt")));
+}
+
+TEST_F(AdjustmentInputs, BadPriorRows) {
+  json_ = Edit(kJson, "  \"gnss\": \"gnss.txt\",\n",
+               "  \"gnss\": \"gnss.txt\",\n  \"priors\": \"priors.txt\",\n");
+  const std::string ok = "# image param value sigma\n1 c 100.5 0.2\n";
+  tables_["priors.txt"] = ok;
+  ASSERT_EQ(Read().block.param_priors.size(), 7u);
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 c 100.5\n", "1 c 100.5\n",
+                           "expected 'image param value sigma'"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "9 k1 0 1e-7\n", "9 k1", "unknown image '9'"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 focal 100 1\n", "1 focal",
+                           "image '1': taking model 'frame' has no parameter 'focal' (it has: X0 "));
+  EXPECT_TRUE(TableFailsAt("priors.txt", Edit(ok, "100.5 0.2", "abc 0.2"), "1 c",
+                           "column 'value': 'abc' is not a number"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", Edit(ok, "100.5 0.2", "inf 0.2"), "1 c",
+                           "column 'value': 'inf' is not finite"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", Edit(ok, "100.5 0.2", "100.5 0"), "1 c",
+                           "'sigma' must be > 0, got 0"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", Edit(ok, "100.5 0.2", "100.5 -1"), "1 c",
+                           "'sigma' must be > 0, got -1"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", Edit(ok, "100.5 0.2", "100.5 nan"), "1 c",
+                           "column 'sigma': 'nan' is not finite"));
+  // c is one unknown of the camera: a second prior through image 2 is a duplicate.
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "2 c 100.4 0.1\n", "2 c",
+                           "duplicate prior on 'c' of camera 'cam' (line 2)"));
+  // The rotation has its own table.
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 omega 0 0.01\n", "1 omega",
+                           "image '1': a prior on the rotation ('omega') goes in the attitude table"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 qx 0 0.01\n", "1 qx", "goes in the attitude table"));
+  // Fixed parameters: xp_H by the camera's "fixed" list, Z0 of image 2 by
+  // its own, yp_H by default; fixed_images fixes the whole centre.
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 xp_H 0.01 0.001\n", "1 xp_H",
+                           "image '1': a prior on 'xp_H', which the adjustment keeps fixed"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 yp_H 0 0.001\n", "1 yp_H",
+                           "fixed by default: free it in the camera's \"free\" list"));
+  tables_["gnss.txt"] = Edit(kGnss, "2 400.0 0.0 999.9 0.05 0.05 0.1\n", "");
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "2 X0 400 1\n2 Y0 0 1\n2 Z0 1000 1\n", "2 Z0",
+                           "image '2': a prior on 'Z0', which the adjustment keeps fixed"));
+  json_ = Edit(json_, "\"covariance\": false,", "\"covariance\": false,\n    \"fixed_images\": [\"1\"],");
+  tables_["gnss.txt"] = Edit(kGnss, "1 0.1 -0.1 1000.2 0.05 0.06 0.07\n", "");
+  EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 X0 0 1\n1 Y0 0 1\n1 Z0 1000 1\n", "1 X0",
+                           "image '1': a prior on 'X0', which the adjustment keeps fixed (a \"fixed\" "
+                           "list or fixed_images names it)"));
+}
+
+TEST_F(AdjustmentInputs, CentrePriorsComeAsTriplesAndNotBesideAGnssRow) {
+  json_ = Edit(kJson, "  \"gnss\": \"gnss.txt\",\n",
+               "  \"gnss\": \"gnss.txt\",\n  \"priors\": \"priors.txt\",\n");
+  // Image 1 has a GNSS row: its centre cannot be given twice.
+  EXPECT_TRUE(TableFailsAt("priors.txt", "1 c 100 1\n1 Y0 0.2 0.1\n", "1 Y0",
+                           "image '1': the prior on its projection centre 'Y0' duplicates its GNSS "
+                           "row (" + dir_.File("gnss.txt") + ":2)"));
+  // Without it: all three or none, named at the triple's first row.
+  tables_["gnss.txt"] = Edit(kGnss, "1 0.1 -0.1 1000.2 0.05 0.06 0.07\n", "");
+  EXPECT_TRUE(TableFailsAt("priors.txt", "1 c 100 1\n1 Y0 0.2 0.1\n1 X0 0.1 0.1\n", "1 Y0",
+                           "image '1': a prior on the projection centre needs all of X0 Y0 Z0 (a "
+                           "centre in the object system; missing Z0)"));
+  EXPECT_TRUE(TableFailsAt("priors.txt", "1 X0 0.1 0.1\n1 Y0 0.2 0.1\n1 X0 0.3 0.1\n", "1 X0 0.3",
+                           "duplicate prior on 'X0' of image '1' (line 1)"));
+  // Priors on the centre are given in X̄: not with an adjusted U.
+  json_ = Edit(Edit(json_, "  \"gnss\": \"gnss.txt\",\n", ""), "  \"height_range\"",
+               "  \"object_system\": {\"model\": \"helmert\", \"free\": [\"m\"]},\n"
+               "  \"height_range\"");
+  tables_["priors.txt"] = "1 X0 0.1 0.1\n1 Y0 0.2 0.1\n1 Z0 1000 0.1\n";
+  EXPECT_TRUE(JsonFailsAt(json_, "\"priors\"",
+                          "projection-centre priors cannot be combined with the adjusted "
+                          "object-system parameter 'm' of 'helmert'"));
+  // ... while priors on other parameters are fine with it.
+  tables_["priors.txt"] = "1 c 100 1\n";
+  EXPECT_EQ(Read().block.param_priors.size(), 1u);
+}
+
+// A pushbroom pair in UTM (zone 33, tangent point given): C0 in UTM E N and
+// ellipsoidal height like the points, angles in the file's unit, rates
+// (rad/s) as they are.
+class PushbroomPriors : public ::testing::Test {
+ protected:
+  static constexpr const char* kProject = R"({
+  "uniat_project": 1,
+  "angle_unit": "deg",
+  "object_system": {"model": "utm", "params": {"zone": 33, "lat0": 48.0, "lon0": 17.4, "h0": 0}},
+  "height_range": [0, 1500],
+  "cameras": [
+    {"id": "hrv", "model": "pushbroom", "extent": [-0.5, -0.5, 5999.5, 5999.5],
+     "params": {"c": 1.082, "p": 1.3e-5, "dt": 1.504e-3, "l_c": 2999.5, "s_c": 2999.5}}
+  ],
+  "images": [
+    {"id": "west", "camera": "hrv",
+     "params": {"C0x": 249594.3, "C0y": 5306514.2, "C0z": 829977.4, "C1y": 7435.1,
+                "phi0": -30.9, "kappa0": 90.0, "phi1": 1.1e-6}},
+    {"id": "east", "camera": "hrv",
+     "params": {"C0x": 1111235.2, "C0y": 5333545.8, "C0z": 829976.9, "C1y": 7435.2,
+                "phi0": 30.9, "kappa0": 90.0},
+     "fixed": ["C1x"]}
+  ],
+  "priors": "priors.txt"
+})";
+  static constexpr const char* kPriors =
+      "# image param value sigma   (angles in the file's unit, C0 in UTM, sigma in m)\n"
+      "west C0x 249594.3 10\n"
+      "west C0y 5306514.2 11\n"
+      "west C0z 829977.4 12\n"
+      "west phi0 -30.9 0.001\n"
+      "west phi1 1.1e-6 5e-7\n"
+      "east kappa0 90.0 0.002\n"
+      "east C1y 7435.2 0.05\n";
+
+  Project Read(const std::string& json, const std::string& priors) {
+    WriteTextFile(dir_.File("project.json"), json);
+    WriteTextFile(dir_.File("priors.txt"), priors);
+    return ReadProject(dir_.File("project.json"));
+  }
+  ::testing::AssertionResult FailsAt(const std::string& priors, const std::string& marker,
+                                     const std::string& part) {
+    WriteTextFile(dir_.File("project.json"), kProject);
+    WriteTextFile(dir_.File("priors.txt"), priors);
+    return ReadErrorAt([&] { ReadProject(dir_.File("project.json")); }, dir_.File("priors.txt"),
+                       LineContaining(priors, marker), part);
+  }
+  static const adjust::ParamPrior* Find(const adjust::Block& b, const std::string& image,
+                                        const std::string& param) {
+    for (const auto& p : b.param_priors) {
+      if (b.images[p.image].id == image && p.param == param) return &p;
+    }
+    return nullptr;
+  }
+  ScopedTempDir dir_;
+};
+
+TEST_F(PushbroomPriors, ValuesInTheFilesUnitsAndTheCentreThroughUtm) {
+  const Project p = Read(kProject, kPriors);
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.param_priors.size(), 7u);
+  const auto& west = b.images[0].chain.F();
+  // The centre: the same X̄ numbers as the image's C0 went the same way
+  // into x (ENU at the tangent point: hundreds of km from the UTM numbers).
+  for (const char* name : {"C0x", "C0y", "C0z"}) {
+    const adjust::ParamPrior* c = Find(b, "west", name);
+    ASSERT_NE(c, nullptr) << name;
+    EXPECT_NEAR(c->value, west.params[west.model->ParamIndex(name)], 1e-6) << name;
+  }
+  EXPECT_GT(std::abs(Find(b, "west", "C0y")->value - 5306514.2), 1e5) << "converted from UTM";
+  EXPECT_EQ(Find(b, "west", "C0x")->sigma, 10.0);  // m along x
+  EXPECT_EQ(Find(b, "west", "C0y")->sigma, 11.0);
+  EXPECT_EQ(Find(b, "west", "C0z")->sigma, 12.0);
+  // And back: ObjectCentre of the prior's x is the file's X̄.
+  const Eigen::Vector3d x(Find(b, "west", "C0x")->value, Find(b, "west", "C0y")->value,
+                          Find(b, "west", "C0z")->value);
+  const Eigen::Vector3d Xbar = adjust::ObjectCentre(b.images[0], x);
+  EXPECT_NEAR(Xbar[0], 249594.3, 1e-6);
+  EXPECT_NEAR(Xbar[1], 5306514.2, 1e-6);
+  EXPECT_NEAR(Xbar[2], 829977.4, 1e-6);
+  // An angle: value and σ in deg; a rate (rad/s) as it is.
+  EXPECT_NEAR(Find(b, "west", "phi0")->value, -30.9 * kDeg, 1e-15);
+  EXPECT_NEAR(Find(b, "west", "phi0")->sigma, 0.001 * kDeg, 1e-19);
+  EXPECT_EQ(Find(b, "west", "phi1")->value, 1.1e-6);
+  EXPECT_EQ(Find(b, "west", "phi1")->sigma, 5e-7);
+  EXPECT_NEAR(Find(b, "east", "kappa0")->value, 90.0 * kDeg, 1e-15);
+  EXPECT_EQ(Find(b, "east", "C1y")->value, 7435.2);  // m/s, in the ENU axes: not converted
+
+  // The same file in gon: angles (and only they) in gon.
+  const Project g = Read(Edit(kProject, "\"angle_unit\": \"deg\"", "\"angle_unit\": \"gon\""), kPriors);
+  const double gon = M_PI / 200.0;
+  EXPECT_NEAR(Find(g.block, "west", "phi0")->value, -30.9 * gon, 1e-15);
+  EXPECT_NEAR(Find(g.block, "west", "phi0")->sigma, 0.001 * gon, 1e-19);
+  EXPECT_EQ(Find(g.block, "west", "phi1")->sigma, 5e-7);
+  // (The tangent point lat0 lon0 is in gon now too: the centre follows the
+  // image's own C0 there.)
+  const auto& west_g = g.block.images[0].chain.F();
+  EXPECT_NEAR(Find(g.block, "west", "C0y")->value, west_g.params[west_g.model->ParamIndex("C0y")], 1e-6);
+}
+
+TEST_F(PushbroomPriors, Errors) {
+  const std::string ok = kPriors;
+  EXPECT_TRUE(FailsAt(Edit(ok, "west C0z 829977.4 12\n", ""), "west C0x",
+                      "image 'west': a prior on the projection centre needs all of C0x C0y C0z (a "
+                      "centre in the object system; missing C0z)"));
+  // C2x: fixed by default; C1x of east: by its "fixed" list.
+  EXPECT_TRUE(FailsAt(ok + "west C2x 0.25 0.01\n", "west C2x",
+                      "image 'west': a prior on 'C2x', which the adjustment keeps fixed (fixed by "
+                      "default: free it in the image's \"free\" list)"));
+  EXPECT_TRUE(FailsAt(ok + "east C1x 0.05 0.05\n", "east C1x",
+                      "image 'east': a prior on 'C1x', which the adjustment keeps fixed"));
+  EXPECT_TRUE(FailsAt(ok + "east omega 0 1\n", "east omega",
+                      "image 'east': taking model 'pushbroom' has no parameter 'omega'"));
+  EXPECT_TRUE(FailsAt(ok + "west phi0 -30.8 0.001\n", "west phi0 -30.8",
+                      "duplicate prior on 'phi0' of image 'west' (line 5)"));
+  // Camera parameters: fixed by default.
+  EXPECT_TRUE(FailsAt(ok + "east c 1.08 0.001\n", "east c",
+                      "fixed by default: free it in the camera's \"free\" list"));
+}
+
+// A GNSS row on a pushbroom is a prior on its centre C0 (the same code path).
+TEST_F(PushbroomPriors, GnssRowOnAPushbroomIsItsCentre) {
+  std::string json = Edit(kProject, "\"priors\": \"priors.txt\"", "\"gnss\": \"gnss.txt\"");
+  WriteTextFile(dir_.File("gnss.txt"), "west 249594.3 5306514.2 829977.4 10 11 12\n");
+  const Project p = Read(json, "");
+  ASSERT_EQ(p.block.param_priors.size(), 3u);
+  const auto& west = p.block.images[0].chain.F();
+  for (const char* name : {"C0x", "C0y", "C0z"}) {
+    EXPECT_NEAR(Find(p.block, "west", name)->value, west.params[west.model->ParamIndex(name)], 1e-6);
+  }
+  EXPECT_EQ(Find(p.block, "west", "C0z")->sigma, 12.0);
+  // ... and then not again in the priors table.
+  json = Edit(kProject, "\"priors\": \"priors.txt\"", "\"gnss\": \"gnss.txt\", \"priors\": \"priors.txt\"");
+  WriteTextFile(dir_.File("project.json"), json);
+  WriteTextFile(dir_.File("priors.txt"), kPriors);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir_.File("project.json")); }, dir_.File("priors.txt"),
+                          LineContaining(kPriors, "west C0x"),
+                          "image 'west': the prior on its projection centre 'C0x' duplicates its GNSS row (" +
+                              dir_.File("gnss.txt") + ":1)"));
+}
+
+// The shipped pushbroom pair (data/synthetic/pushbroom-pair, README.md) as
+// `uniat adjust` reads it: its ephemeris and attitude are weighted
+// observations from priors.txt. Adjusted, every free coefficient — C0 and C1,
+// the attitude offsets and rates — lies within 3σ of the truth
+// (truth_images.json, C0 in UTM like the project's), and so do the check
+// points.
+TEST(ShippedPushbroomPair, PriorsRecoverTheTruthWithinThreeSigma) {
+  const std::string dir = std::string(UNIAT_SOURCE_DIR) + "/data/synthetic/pushbroom-pair";
+  Project project = ReadProject(dir + "/project.json");
+  ASSERT_EQ(project.block.images.size(), 2u);
+  ASSERT_EQ(project.block.param_priors.size(), 24u) << "C0 C1 ω0 φ0 κ0 ω1 φ1 κ1 of both images";
+  adjust::AdjustOptions options = project.adjust_options;
+  options.progress = false;
+  adjust::AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(adjust::Adjust(options, &project.block, &r, &error)) << error;
+  ASSERT_TRUE(r.IsSolutionUsable());
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  EXPECT_GT(r.sigma0, 0.85);
+  EXPECT_LT(r.sigma0, 1.15);
+
+  const nlohmann::json truth = nlohmann::json::parse(uniat::testing::ReadTextFile(dir + "/truth_images.json"));
+  ASSERT_EQ(truth["angle_unit"], "deg");
+  ASSERT_EQ(truth["images"].size(), 2u);
+  std::map<std::pair<std::string, std::string>, const adjust::ParamEstimate*> estimate;
+  for (const auto& e : r.image_params) estimate[{e.block, e.name}] = &e;
+  double worst_C0 = 0.0, worst_other = 0.0;  // largest |estimate − truth|/σ
+  for (size_t j = 0; j < 2; ++j) {
+    const adjust::Image& image = project.block.images[j];
+    const nlohmann::json& t = truth["images"][j];
+    ASSERT_EQ(t["id"], image.id);
+    const auto& F = image.chain.F();
+    // C0: the truth's X̄ (UTM) into x as the reader takes centres; σ in m along x.
+    const Eigen::Vector3d C0_Xbar(t["params"]["C0x"].get<double>(), t["params"]["C0y"].get<double>(),
+                                  t["params"]["C0z"].get<double>());
+    Eigen::Vector3d C0_true;
+    ASSERT_TRUE(models::CentreToCartesian(image.chain.U(), C0_Xbar, &C0_true));
+    const Eigen::Vector3d C0(F.params[F.model->ParamIndex("C0x")], F.params[F.model->ParamIndex("C0y")],
+                             F.params[F.model->ParamIndex("C0z")]);
+    const Eigen::Vector3d sigma = r.image_position_sigma[j];
+    std::cout << image.id << ": C0 - truth " << (C0 - C0_true).transpose() << " m, sigma "
+              << sigma.transpose() << " m\n";
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_GT(sigma[a], 0.0);
+      EXPECT_LT(std::abs(C0[a] - C0_true[a]), 3.0 * sigma[a]) << image.id << " axis " << a;
+      worst_C0 = std::max(worst_C0, std::abs(C0[a] - C0_true[a]) / sigma[a]);
+      EXPECT_LT(sigma[a], 10.0) << "the priors' 10 m, improved by the images";
+    }
+    // C1, ω0 φ0 κ0, ω1 φ1 κ1 (angles in the truth's deg).
+    for (const char* name : {"C1x", "C1y", "C1z", "omega0", "phi0", "kappa0", "omega1", "phi1", "kappa1"}) {
+      const auto it = estimate.find({image.id, name});
+      ASSERT_NE(it, estimate.end()) << image.id << " " << name;
+      const bool angle = F.model->params_info()[F.model->ParamIndex(name)].unit == "rad";
+      const double value_true = t["params"][name].get<double>() * (angle ? kDeg : 1.0);
+      EXPECT_LT(std::abs(it->second->value - value_true), 3.0 * it->second->sigma)
+          << image.id << " " << name << ": " << it->second->value << " vs " << value_true;
+      worst_other = std::max(worst_other, std::abs(it->second->value - value_true) / it->second->sigma);
+    }
+  }
+  std::cout << "largest |estimate - truth|/sigma: C0 " << worst_C0 << ", C1 and attitude " << worst_other
+            << "\n";
+  // Check points: within 3σ per axis of their reference (the truth).
+  int n = 0;
+  for (size_t i = 0; i < project.block.points.size(); ++i) {
+    const adjust::ObjectPoint& p = project.block.points[i];
+    if (p.kind != adjust::PointKind::kCheck) continue;
+    ++n;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LT(std::abs(p.Xbar[a] - p.reference[a]), 3.0 * r.point_sigma[i][a]) << p.id << " axis " << a;
+    }
+  }
+  EXPECT_EQ(n, 10);
+  EXPECT_EQ(r.check_points.count, 10);
 }
 
 

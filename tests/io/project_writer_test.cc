@@ -8,8 +8,10 @@
 
 #include "io/project_writer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <utility>
 #include <fstream>
 #include <set>
@@ -165,15 +167,37 @@ TEST(WriteProject, WithoutControlOrPriorsWritesNoSuchTables) {
   for (const auto& pt : p.block.points) EXPECT_EQ(pt.kind, adjust::PointKind::kTie) << pt.id;
 }
 
-// The gnss table holds X0 Y0 Z0 triples only; other priors cannot be
-// written, and WriteProject says so instead of writing a different problem.
-TEST(WriteProject, RefusesPriorsThatAreNotProjectionCentreTriples) {
+// A frame's X0 Y0 Z0 priors are a GNSS row whatever their order; other
+// priors (here the camera's c) go to priors.txt. A prior on a parameter the
+// model does not have cannot be written: WriteProject says so, and writes
+// nothing, instead of writing a different problem.
+TEST(WriteProject, GnssTriplesInAnyOrderAndOtherPriors) {
   adjust::SimulatedBlock sim = adjust::SimulateFrameBlock(SmallOptions());
   std::swap(sim.block.param_priors[4], sim.block.param_priors[5]);  // X0 Z0 Y0 of image 1
+  sim.block.cameras[0].freedom.free = {"c"};
+  sim.block.param_priors.push_back({0, "c", 120.02, 0.01});
   ScopedTempDir dir;
-  EXPECT_THROW(WriteProject(dir.File("out"), sim.block, "x"), std::runtime_error);
-  EXPECT_FALSE(std::filesystem::exists(dir.File("out/project.json")));
-  EXPECT_FALSE(std::filesystem::exists(dir.File("out/images.txt")));
+  WriteProject(dir.File("out"), sim.block, "x");
+  const std::vector<TableRow> gnss = ReadTable(dir.File("out/gnss.txt"));
+  EXPECT_EQ(3 * gnss.size() + 1, sim.block.param_priors.size());
+  const std::vector<TableRow> priors = ReadTable(dir.File("out/priors.txt"));
+  ASSERT_EQ(priors.size(), 1u);
+  EXPECT_EQ(priors[0].fields, (std::vector<std::string>{sim.block.images[0].id, "c", "120.02", "0.01"}));
+  const Project p = ReadProject(dir.File("out/project.json"));
+  ASSERT_EQ(p.block.param_priors.size(), sim.block.param_priors.size());
+  std::map<std::pair<int, std::string>, adjust::ParamPrior> read;
+  for (const auto& q : p.block.param_priors) read[{q.image, q.param}] = q;
+  for (const auto& q : sim.block.param_priors) {
+    ASSERT_TRUE(read.count({q.image, q.param})) << q.param;
+    EXPECT_TRUE(NearRel(read[{q.image, q.param}].value, q.value)) << q.param;
+    const double sigma = read[{q.image, q.param}].sigma;
+    EXPECT_EQ(sigma, q.sigma) << q.param;
+  }
+
+  sim.block.param_priors.push_back({1, "focal", 120.0, 0.01});
+  EXPECT_THROW(WriteProject(dir.File("out2"), sim.block, "x"), std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out2/project.json")));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out2/images.txt")));
 }
 
 TEST(WriteProject, RefusesAnIncompleteTripleInsteadOfDroppingIt) {
@@ -344,15 +368,103 @@ TEST(WriteProject, PushbroomImagesAreWrittenInlineAndComeBack) {
       << "rad/s: not converted";
 }
 
-// Priors on other parameters than X0 Y0 Z0 (a pushbroom's observed
-// ephemeris) have no table yet: refused, not dropped.
-TEST(WriteProject, RefusesEphemerisPriors) {
+// Priors on other parameters than a frame's X0 Y0 Z0 (a pushbroom's
+// observed ephemeris and attitude) go to priors.txt in the file's units —
+// angles in deg, C0 as a centre in UTM like the images' — and come back
+// equal; the frames' GNSS centres stay in gnss.txt.
+TEST(WriteProject, PushbroomPriorsRoundTrip) {
+  adjust::PushbroomPairOptions options;  // ephemeris_priors: the defaults
+  options.tie_points = 20;
+  options.frame_images = 2;
+  options.frame_tie_points = 10;
+  options.frame_check_points = 1;
+  const adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
+  const adjust::Block& a = sim.block;
+  ASSERT_EQ(a.param_priors.size(), 2u * 12u + 2u * 3u) << "12 per pushbroom, GNSS per frame";
+  ScopedTempDir dir;
+  WriteProject(dir.path(), a, sim.description);
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"control.txt", "gnss.txt", "observations.txt",
+                                                     "points.txt", "priors.txt", "project.json"}));
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir.File("project.json")));
+  EXPECT_EQ(j["priors"], "priors.txt");
+  EXPECT_EQ(j["gnss"], "gnss.txt");
+  // The file's units: phi0 in deg, C0 in UTM (as the inline image gives it).
+  const std::vector<TableRow> rows = ReadTable(dir.File("priors.txt"));
+  ASSERT_EQ(rows.size(), 24u);
+  std::map<std::string, std::vector<std::string>> row_of;
+  for (const TableRow& r : rows) {
+    ASSERT_EQ(r.fields.size(), 4u) << "image param value sigma, line " << r.line;
+    row_of[r.fields[0] + " " + r.fields[1]] = r.fields;
+  }
+  const int PB_phi0 = models::PushbroomKernel::kPhi0;
+  EXPECT_TRUE(NearRel(std::stod(row_of.at("west phi0")[2]),
+                      a.images[0].chain.F().params[PB_phi0] * 180.0 / M_PI));
+  EXPECT_TRUE(NearRel(std::stod(row_of.at("west phi0")[3]), options.start_angle_sigma_rad * 180.0 / M_PI));
+  EXPECT_EQ(std::stod(row_of.at("east omega1")[3]), options.start_rate_sigma_radps)
+      << "rad/s: not converted";
+  EXPECT_TRUE(NearRel(std::stod(row_of.at("west C0y")[2]),
+                      j["images"][0]["params"]["C0y"].get<double>()))
+      << "C0 in UTM like the image's";
+  EXPECT_EQ(std::stod(row_of.at("west C0z")[3]), options.start_position_sigma_m) << "m along x";
+
+  const Project p = ReadProject(dir.File("project.json"));
+  const adjust::Block& b = p.block;
+  ASSERT_EQ(b.param_priors.size(), a.param_priors.size());
+  std::map<std::pair<int, std::string>, adjust::ParamPrior> read;
+  for (const adjust::ParamPrior& q : b.param_priors) read[{q.image, q.param}] = q;
+  ASSERT_EQ(read.size(), b.param_priors.size()) << "no prior twice";
+  for (const adjust::ParamPrior& q : a.param_priors) {
+    const auto it = read.find({q.image, q.param});
+    ASSERT_NE(it, read.end()) << a.images[q.image].id << " " << q.param;
+    // 12 digits in the table; C0 also went x -> UTM -> x (GeographicLib,
+    // ~1e-9 m; 1e-11 of 830 km is ~1e-5 m).
+    EXPECT_NEAR(it->second.value, q.value, 1e-5 + 1e-11 * std::abs(q.value))
+        << a.images[q.image].id << " " << q.param;
+    EXPECT_TRUE(NearRel(it->second.sigma, q.sigma)) << a.images[q.image].id << " " << q.param;
+  }
+  // In the simulator's order (file order, centre triples in place).
+  for (size_t k = 0; k < a.param_priors.size(); ++k) {
+    EXPECT_EQ(b.param_priors[k].image, a.param_priors[k].image) << k;
+    EXPECT_EQ(b.param_priors[k].param, a.param_priors[k].param) << k;
+  }
+}
+
+// A prior on part of a projection centre has no place in the files (they
+// give a centre as a triple in X̄): refused, not dropped.
+TEST(WriteProject, RefusesAnIncompleteCentrePrior) {
   adjust::PushbroomPairOptions options;
   options.tie_points = 20;
-  const adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
-  ASSERT_FALSE(sim.block.param_priors.empty());
+  adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
+  auto& priors = sim.block.param_priors;
+  priors.erase(std::remove_if(priors.begin(), priors.end(),
+                              [](const adjust::ParamPrior& q) { return q.param == "C0z"; }),
+               priors.end());
   ScopedTempDir dir;
   EXPECT_THROW(WriteProject(dir.path(), sim.block, "priors"), std::runtime_error);
+}
+
+// truth_images.txt has rows only for images with a centre and a rotation of
+// their own; a pushbroom (and an RPC) is in truth_images.json, and a
+// comment says so (no rows of zeros or NaN).
+TEST(WriteTruth, ImagesWithoutCentreAndRotationHaveNoRow) {
+  adjust::PushbroomPairOptions options;
+  options.tie_points = 20;
+  options.frame_images = 2;
+  options.frame_tie_points = 10;
+  options.frame_check_points = 1;
+  const adjust::SimulatedBlock sim = adjust::SimulatePushbroomPair(options);
+  ScopedTempDir dir;
+  WriteTruth(dir.path(), sim.truth);
+  const std::vector<TableRow> rows = ReadTable(dir.File("truth_images.txt"));
+  ASSERT_EQ(rows.size(), 2u) << "the frames only";
+  EXPECT_EQ(rows[0].fields[0], sim.truth.images[2].id);
+  EXPECT_EQ(rows[1].fields[0], sim.truth.images[3].id);
+  const std::string text = ReadTextFile(dir.File("truth_images.txt"));
+  EXPECT_NE(text.find("# 2 image(s) whose taking model has no centre and rotation of its own (RPC, "
+                      "pushbroom): see truth_images.json\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
 }
 
 }  // namespace
