@@ -16,6 +16,6 @@ target_link_libraries(object_systems_benchmark PRIVATE uniat_adjust benchmark::b
 # sensor_benchmark: pushbroom (Newton on the scan time) and RPC00B, rigorous
 # vs segment table, on the reference vectors' SPOT-like geometry.
 add_executable(sensor_benchmark sensor_benchmark.cc)
-target_link_libraries(sensor_benchmark PRIVATE uniat_io benchmark::benchmark)
+target_link_libraries(sensor_benchmark PRIVATE uniat_io uniat_adjust benchmark::benchmark)
 target_compile_definitions(sensor_benchmark PRIVATE
   UNIAT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -10,8 +10,15 @@
 //   rpc        an RPC00B image (tests/data/rpc/synthetic_a_RPC.TXT, the
 //              reference vectors' set), direct vs a table, over its validity
 //              box.
-// Table errors are measured at 4000 points the builder never sampled. A
-// Markdown summary follows the runs.
+// Table errors are measured at 4000 points the builder never sampled.
+// What the solver pays per observation on the pushbroom (ratio form):
+// residual and Jacobians w.r.t. the point and all 26 parameters, through the
+// table (x' from the form, the parameter Jacobian at the tabulated scan time:
+// no Newton), through the model directly (Newton, analytic derivatives) and
+// through the rigorous residual (Jets through Newton). And the adjustment of
+// the pushbroom pair (adjust/simulate_satellite.h) end to end, universal vs
+// rigorous residual, as shipped (300 tie points) and with 3000 tie points.
+// A Markdown summary follows the runs.
 
 #include <unistd.h>
 
@@ -26,6 +33,9 @@
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
 
+#include "adjust/adjustment.h"
+#include "adjust/simulate_satellite.h"
+#include "adjust/universal_residual.h"
 #include "io/rpc_file.h"
 #include "models/chain.h"
 #include "models/pushbroom_model.h"
@@ -142,14 +152,93 @@ void Project(benchmark::State& state, const std::string& name, bool table) {
 
 const char* kNames[] = {"pushbroom_plain", "pushbroom_ratio", "rpc"};
 
+// Per observation: the residual and its Jacobians (X̄ and the 26 pushbroom
+// parameters) of the ratio-form pushbroom at the timing points.
+enum class ResidualPath { kTable, kDirect, kRigorous };
+
+void Residual(benchmark::State& state, ResidualPath path) {
+  const Case& c = Cases().at("pushbroom_ratio");
+  static const models::SegmentTable direct = models::SegmentTable::Direct(c.box);
+  std::vector<std::unique_ptr<ceres::CostFunction>> residuals;
+  for (const Eigen::Vector3d& X : c.points) {
+    Eigen::Vector2d xp;
+    c.chain.Project(X, &xp);
+    const Eigen::Vector2d obs = xp + Eigen::Vector2d(0.3, -0.2);
+    if (path == ResidualPath::kRigorous) {
+      residuals.emplace_back(new adjust::RigorousChainResidual(&c.chain, obs,
+                                                               Eigen::Matrix2d::Identity()));
+    } else {
+      residuals.emplace_back(new adjust::UniversalResidual(
+          &c.chain, path == ResidualPath::kTable ? &c.table : &direct, obs,
+          Eigen::Matrix2d::Identity()));
+    }
+  }
+  double r[2], J_X[6], J_F[2 * models::PushbroomKernel::kNumParams];
+  double* jacobians[2] = {J_X, J_F};
+  double sum = 0.0;
+  for (auto _ : state) {
+    for (size_t k = 0; k < c.points.size(); ++k) {
+      const double* blocks[2] = {c.points[k].data(), c.chain.F().params.data()};
+      residuals[k]->Evaluate(blocks, r, jacobians);
+      sum += r[0] + J_F[12];
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(c.points.size()));
+}
+
+// The pushbroom pair, as shipped (300 tie points) and with 3000.
+std::map<std::string, adjust::SimulatedBlock>& Pairs() {
+  static std::map<std::string, adjust::SimulatedBlock>* pairs = [] {
+    auto* out = new std::map<std::string, adjust::SimulatedBlock>;
+    adjust::PushbroomPairOptions o;
+    (*out)["pair_300"] = adjust::SimulatePushbroomPair(o);
+    o.tie_points = 3000;
+    (*out)["pair_3000"] = adjust::SimulatePushbroomPair(o);
+    return out;
+  }();
+  return *pairs;
+}
+const char* kPairs[] = {"pair_300", "pair_3000"};
+std::map<std::string, std::string>& PairChoices() {
+  static std::map<std::string, std::string> choices;
+  return choices;
+}
+
+void AdjustPair(benchmark::State& state, const std::string& name, adjust::ResidualKind kind,
+                models::EvaluationMode mode = models::EvaluationMode::kAuto) {
+  const adjust::SimulatedBlock& sim = Pairs().at(name);
+  adjust::AdjustOptions options;
+  options.progress = false;
+  options.num_threads = 1;
+  options.compute_covariance = false;
+  options.residual = kind;
+  for (auto _ : state) {
+    adjust::Block block = sim.block;
+    block.evaluation_mode = mode;
+    adjust::AdjustResult result;
+    std::string error;
+    if (!adjust::Adjust(options, &block, &result, &error)) state.SkipWithError(error.c_str());
+    state.counters["iterations"] = static_cast<double>(result.summary.iterations.size());
+    if (kind == adjust::ResidualKind::kUniversal && mode == models::EvaluationMode::kAuto &&
+        !result.evaluation.empty()) {
+      const models::EvaluationChoice& e = result.evaluation[0];
+      PairChoices()[name] = (e.table ? "table, " + std::to_string(e.segments) + " segments"
+                                     : std::string("direct")) +
+                            " (" + e.reason + ")";
+    }
+  }
+}
+
 class Collector : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       const auto items = r.counters.find("items_per_second");
-      if (items == r.counters.end() || items->second.value <= 0) continue;
-      const double ns = 1e9 / items->second.value;
+      const double ns = items == r.counters.end() || items->second.value <= 0
+                            ? r.GetAdjustedRealTime()  // adjustments: ms per run
+                            : 1e9 / items->second.value;
       const std::string name = r.run_name.function_name;
       if (!best_.count(name) || ns < best_[name]) best_[name] = ns;
     }
@@ -176,6 +265,29 @@ void PrintSummary(const Collector& r) {
                 c.table.num_segments(), c.table.stats().met_tolerance ? "" : " (not met)",
                 c.error.max_error, rig, tab, tab > 0 ? rig / tab : 0.0);
   }
+  const double table = r.Best("residual/table"), direct = r.Best("residual/direct"),
+               rigorous = r.Best("residual/rigorous");
+  std::printf("\nPer observation, pushbroom ratio form (%d segments), residual + Jacobians "
+              "(point and 26 parameters):\n\n| residual | ns/observation | rigorous / this |\n"
+              "|---|---:|---:|\n",
+              Cases().at("pushbroom_ratio").table.num_segments());
+  std::printf("| rigorous (Jets through Newton) | %.0f | 1.00 |\n", rigorous);
+  std::printf("| universal, direct (Newton, analytic) | %.0f | %.2f |\n", direct,
+              direct > 0 ? rigorous / direct : 0.0);
+  std::printf("| universal, table (scan time from the table) | %.0f | %.2f |\n", table,
+              table > 0 ? rigorous / table : 0.0);
+  std::printf("\nPushbroom pair adjusted end to end (one thread, no covariance):\n\n"
+              "| block | observations | rigorous ms | universal (auto) ms | rigorous / auto | "
+              "universal (table) ms | rigorous / table | evaluation chosen by auto |\n"
+              "|---|---:|---:|---:|---:|---:|---:|---|\n");
+  for (const char* name : kPairs) {
+    const double u = r.Best(std::string("adjust_universal/") + name);
+    const double t = r.Best(std::string("adjust_universal_table/") + name);
+    const double g = r.Best(std::string("adjust_rigorous/") + name);
+    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.1f | %.2f | %s |\n", name,
+                Pairs().at(name).block.observations.size(), g, u, u > 0 ? g / u : 0.0, t,
+                t > 0 ? g / t : 0.0, PairChoices()[name].c_str());
+  }
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) > 0) {
     std::printf("\nLoad average at the end: %.2f %.2f %.2f (on %ld cores).\n", load[0], load[1],
@@ -194,6 +306,36 @@ int main(int argc, char** argv) {
                                  [n](benchmark::State& s) { uniat::Project(s, n, false); });
     benchmark::RegisterBenchmark(("table/" + n).c_str(),
                                  [n](benchmark::State& s) { uniat::Project(s, n, true); });
+  }
+  const std::pair<const char*, uniat::ResidualPath> paths[] = {
+      {"residual/table", uniat::ResidualPath::kTable},
+      {"residual/direct", uniat::ResidualPath::kDirect},
+      {"residual/rigorous", uniat::ResidualPath::kRigorous}};
+  for (const auto& [name, path] : paths) {
+    const uniat::ResidualPath p = path;
+    benchmark::RegisterBenchmark(name, [p](benchmark::State& s) { uniat::Residual(s, p); });
+  }
+  uniat::Pairs();
+  for (const char* name : uniat::kPairs) {
+    const std::string n = name;
+    for (const auto kind : {uniat::adjust::ResidualKind::kUniversal,
+                            uniat::adjust::ResidualKind::kRigorous}) {
+      const std::string prefix =
+          kind == uniat::adjust::ResidualKind::kUniversal ? "adjust_universal/" : "adjust_rigorous/";
+      benchmark::RegisterBenchmark((prefix + n).c_str(),
+                                   [n, kind](benchmark::State& s) { uniat::AdjustPair(s, n, kind); })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->Repetitions(3);
+    }
+    benchmark::RegisterBenchmark(("adjust_universal_table/" + n).c_str(),
+                                 [n](benchmark::State& s) {
+                                   uniat::AdjustPair(s, n, uniat::adjust::ResidualKind::kUniversal,
+                                                     uniat::models::EvaluationMode::kTable);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(3);
   }
   benchmark::Initialize(&argc, argv);
   uniat::Collector reporter;

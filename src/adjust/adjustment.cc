@@ -178,7 +178,7 @@ class TableManager final : public ceres::EvaluationCallback {
         exact_(block->images.size(), false), footprints_(block->images.size(), models::Box::Empty()),
         footprint_known_(block->images.size(), false), choices_(block->images.size()),
         chosen_(block->images.size(), false), residuals_(block->images.size()),
-        observed_(block->images.size()) {
+        observed_(block->images.size()), u_fixed_(block->images.size(), false) {
     for (const Observation& o : block->observations) observed_[o.image].push_back(o.point);
   }
 
@@ -230,6 +230,8 @@ class TableManager final : public ceres::EvaluationCallback {
       }
     }
   }
+
+  void set_u_fixed(int image, bool u_fixed) { u_fixed_[image] = u_fixed; }
 
   void AddResidual(int image, int point, UniversalResidual* r) {
     residuals_[image].push_back({point, r});
@@ -288,6 +290,7 @@ class TableManager final : public ceres::EvaluationCallback {
     options.mode = block_->evaluation_mode;
     options.table = block_->table_options;
     options.table.tolerance = block_->ToleranceFor(image);
+    options.u_fixed = u_fixed_[j];
     // A rebuild during the solve keeps the evaluation chosen at the start:
     // the choice is the image's, not the iterate's.
     if (chosen_[j]) {
@@ -333,6 +336,7 @@ class TableManager final : public ceres::EvaluationCallback {
   std::vector<bool> chosen_;
   std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)
   std::vector<std::vector<int>> observed_;  // observed points per image
+  std::vector<bool> u_fixed_;  // per image: UniversalResidual::UFixedFor its layout
   int builds_ = 0;
   int refreshes_ = 0;
 };
@@ -594,7 +598,14 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   for (size_t b = 0; b < space.blocks().size(); ++b) space.blocks()[b].StartCorrections(scales[b]);
 
   const bool universal = options.residual == ResidualKind::kUniversal;
+  std::vector<ResidualLayout> layouts;
+  for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
   TableManager tables(block, &space, universal);
+  // How each image's residuals take their parameter Jacobian: the table
+  // choice times that.
+  for (int j = 0; j < num_images; ++j) {
+    tables.set_u_fixed(j, UniversalResidual::UFixedFor(block->images[j].chain, layouts[j]));
+  }
   if (!tables.Initialise(error)) return false;
 
   ceres::Problem::Options problem_options;
@@ -603,9 +614,6 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   // Blocks enter the problem with the residuals that use them: a block no
   // observation or prior reaches is not an unknown.
   std::vector<bool> used_block(space.blocks().size(), false);
-
-  std::vector<ResidualLayout> layouts;
-  for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
 
   auto make_loss = [&]() -> ceres::LossFunction* {
     switch (options.loss) {
@@ -984,6 +992,17 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       result->image_position_sigma[j].setConstant(std::numeric_limits<double>::quiet_NaN());
       result->image_rotation_sigma[j].setConstant(std::numeric_limits<double>::quiet_NaN());
     }
+  }
+  return true;
+}
+
+bool UFixedPerImage(const Block& block, std::vector<bool>* u_fixed, std::string* error) {
+  ParameterSpace space;
+  if (!ParameterSpace::Build(block, &space, error)) return false;
+  u_fixed->assign(block.images.size(), false);
+  for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
+    (*u_fixed)[j] =
+        UniversalResidual::UFixedFor(block.images[j].chain, LayoutFor(space, j, space.blocks()));
   }
   return true;
 }

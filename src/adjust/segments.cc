@@ -2,11 +2,13 @@
 
 #include <algorithm>
 
+#include "adjust/adjustment.h"
+
 namespace uniat::adjust {
 namespace {
 
 ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options,
-                       const std::vector<std::vector<Eigen::Vector3d>>& observed) {
+                       const std::vector<std::vector<Eigen::Vector3d>>& observed, bool u_fixed) {
   const Image& image = block.images[i];
   ImageSegments s;
   s.image_id = image.id;
@@ -19,6 +21,7 @@ ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options
   choice_options.mode = block.evaluation_mode;
   choice_options.table = block.table_options;
   choice_options.table.tolerance = s.tolerance;
+  choice_options.u_fixed = u_fixed;
   models::SegmentTable chosen, candidate;
   const std::vector<Eigen::Vector3d>& points = observed[i];
   if (!models::ChooseEvaluation(image.chain, s.box, points, static_cast<int>(points.size()),
@@ -71,10 +74,12 @@ bool DescribeSegments(const Block& block, const SegmentsOptions& options,
   for (const Observation& o : block.observations) {
     observed[o.image].push_back(block.points[o.point].Xbar);
   }
+  std::vector<bool> u_fixed;
+  if (!UFixedPerImage(block, &u_fixed, error)) return false;
   out->clear();
   for (int i = 0; i < static_cast<int>(block.images.size()); ++i) {
     if (only >= 0 && i != only) continue;
-    out->push_back(Describe(block, i, options, observed));
+    out->push_back(Describe(block, i, options, observed, u_fixed[i]));
     if (progress) progress(out->back());
   }
   return true;

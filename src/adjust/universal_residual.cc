@@ -187,20 +187,15 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
     J_X = -sqrt_info_ * G_xp * J_form;
   }
   if (!stage_jacobians) return true;
-  // Image parameters: the model at the point — or, where U has neither free
-  // parameters nor a viewpoint, F alone at the segment's x ≈ U(X̄): U's
-  // columns are then zero and F needs only x (a map projection's U costs
-  // ~20× the frame model; its second-order expansion over a segment is good
-  // to far better than a Jacobian needs).
+  // Image parameters: the model at the point (TaylorSegment::
+  // IdealParamJacobian) — F at the segment's τ where F solves for an
+  // implicit variable (the pushbroom's scan time: no iteration per
+  // observation, paper eqs. 12, 14, 15), and F alone at the segment's
+  // x ≈ U(X̄) where U has neither free parameters nor a viewpoint (a map
+  // projection's U costs ~20× the frame model; its second-order expansion
+  // over a segment is good to far better than a Jacobian needs).
   models::ChainParamJacobian<2> J_ideal;
-  if (segment.has_U && u_fixed_) {
-    Eigen::Vector2d unused;
-    if (!chain_->EvaluateTakingAt(segment.ApproximateU(Xbar), &unused, &J_ideal)) return false;
-  } else {
-    models::IdealDerivatives d;
-    if (!chain_->EvaluateIdeal(Xbar, models::Order::kFirst, &d)) return false;
-    J_ideal = d.J_p;
-  }
+  if (!segment.IdealParamJacobian(*chain_, Xbar, u_fixed_, &J_ideal)) return false;
   const int num_G = static_cast<int>(J_p.cols());
   models::ChainParamJacobian<2> J_all;
   J_all.setZero(2, chain_->num_params());

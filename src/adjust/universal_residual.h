@@ -6,7 +6,8 @@
 // T the image's segment table (the Taylor form of F∘U), G applied exactly,
 // S = Σ^(-1/2) of the observation (whitened, so ceres::Covariance applies).
 // ∂r/∂X̄ comes from the Taylor form; ∂r/∂(image parameters) from the model at
-// the point (ImageChain::EvaluateIdeal: frame in closed form). An image whose
+// the point (ImageChain::EvaluateIdeal: frame in closed form; a pushbroom at
+// the scan time the segment predicts, without iterating). An image whose
 // chain is cheaper than its table (models/evaluation_choice.h) holds
 // SegmentTable::Direct, and the same residual evaluates the chain.
 //

@@ -151,25 +151,41 @@ bool ImageChain::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) cons
 
 bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
                                DerivativeSource source) const {
+  return EvaluateIdealWith(Xbar, order, d, source, nullptr);
+}
+
+bool ImageChain::EvaluateIdealAtTau(const Eigen::Vector3d& Xbar, double tau,
+                                    IdealDerivatives* d) const {
+  return EvaluateIdealWith(Xbar, Order::kFirst, d, DerivativeSource::kModel, &tau);
+}
+
+bool ImageChain::EvaluateIdealWith(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
+                                   DerivativeSource source, const double* tau) const {
   const bool autodiff = source == DerivativeSource::kAutodiff;
   if (order == Order::kValue) {
     if (!ApplyU(Xbar, &d->x)) return false;
     return F_.model->Project(F_.params.data(), d->x, &d->xp);
   }
   const bool second = order == Order::kSecond;
+  if (tau != nullptr && (second || autodiff)) return false;
+  const auto evaluate_F = [&](const Eigen::Vector3d& x, TakingDerivatives* fd) {
+    if (tau != nullptr) return F_.model->EvaluateAtTau(F_.params.data(), x, *tau, order, fd);
+    return autodiff ? F_.model->EvaluateAutodiff(F_.params.data(), x, order, fd)
+                    : F_.model->Evaluate(F_.params.data(), x, order, fd);
+  };
   const int num_UF = F_offset_ + F_.model->num_params();
   if (U_.empty() && !second) {
     // Cartesian object system: F alone (the frame solver's hot path).
     TakingDerivatives fd;
     d->x = Xbar;
-    if (!(autodiff ? F_.model->EvaluateAutodiff(F_.params.data(), Xbar, order, &fd)
-                   : F_.model->Evaluate(F_.params.data(), Xbar, order, &fd))) {
-      return false;
-    }
+    if (!evaluate_F(Xbar, &fd)) return false;
     d->xp = fd.xp;
     d->K = fd.F_x;
     d->J_p = fd.F_p;
     d->has_ratio = fd.has_ratio;
+    d->has_tau = fd.has_tau;
+    d->tau = fd.tau;
+    d->tau_X = fd.tau_x;
     return true;
   }
 
@@ -209,17 +225,24 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDe
   d->x = x;
 
   TakingDerivatives fd;
-  if (!(autodiff ? F_.model->EvaluateAutodiff(F_.params.data(), x, order, &fd)
-                 : F_.model->Evaluate(F_.params.data(), x, order, &fd))) {
-    return false;
-  }
+  if (!evaluate_F(x, &fd)) return false;
+  ComposeTaking(fd, J_U, H_U, P_U, second, d);
+  return true;
+}
+
+void ImageChain::ComposeTaking(const TakingDerivatives& fd, const Eigen::Matrix3d& J_U,
+                               const std::array<Eigen::Matrix3d, 3>& H_U,
+                               const ChainParamJacobian<3>& P_U, bool second,
+                               IdealDerivatives* d) const {
   d->xp = fd.xp;
   d->K = fd.F_x * J_U;
   d->J_p = fd.F_x * P_U;
   d->J_p.middleCols(F_offset_, F_.model->num_params()) += fd.F_p.leftCols(F_.model->num_params());
   d->has_ratio = fd.has_ratio;
-  if (!second) return true;
-
+  d->has_tau = fd.has_tau;
+  d->tau = fd.tau;
+  d->tau_X = fd.tau_x * J_U;
+  if (!second) return;
   for (int k = 0; k < 2; ++k) {
     Eigen::Matrix3d FxHU = Eigen::Matrix3d::Zero();
     for (int m = 0; m < 3; ++m) FxHU += fd.F_x(k, m) * H_U[m];
@@ -230,8 +253,23 @@ bool ImageChain::EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDe
   d->xi_X = fd.xi_x * J_U;
   d->xi_XX = J_U.transpose() * fd.xi_xx * J_U;
   for (int m = 0; m < 3; ++m) d->xi_XX += fd.xi_x[m] * H_U[m];
+  if (fd.has_tau) {
+    d->tau_XX = J_U.transpose() * fd.tau_xx * J_U;
+    for (int m = 0; m < 3; ++m) d->tau_XX += fd.tau_x[m] * H_U[m];
+  }
   d->U_X = J_U;
   d->U_XX = H_U;
+}
+
+bool ImageChain::EvaluateIdealThroughU(const Eigen::Vector3d& x, const Eigen::Matrix3d& U_X,
+                                       const std::array<Eigen::Matrix3d, 3>& U_XX,
+                                       IdealDerivatives* d) const {
+  TakingDerivatives fd;
+  if (!F_.model->Evaluate(F_.params.data(), x, Order::kSecond, &fd)) return false;
+  ChainParamJacobian<3> P_U;
+  P_U.setZero(3, F_offset_ + F_.model->num_params());
+  d->x = x;
+  ComposeTaking(fd, U_X, U_XX, P_U, /*second=*/true, d);
   return true;
 }
 
@@ -239,6 +277,16 @@ bool ImageChain::EvaluateTakingAt(const Eigen::Vector3d& x, Eigen::Vector2d* xp,
                                   ChainParamJacobian<2>* J_p) const {
   TakingDerivatives fd;
   if (!F_.model->Evaluate(F_.params.data(), x, Order::kFirst, &fd)) return false;
+  *xp = fd.xp;
+  J_p->setZero(2, F_offset_ + F_.model->num_params());
+  J_p->middleCols(F_offset_, F_.model->num_params()) = fd.F_p.leftCols(F_.model->num_params());
+  return true;
+}
+
+bool ImageChain::EvaluateTakingAtTau(const Eigen::Vector3d& x, double tau, Eigen::Vector2d* xp,
+                                     ChainParamJacobian<2>* J_p) const {
+  TakingDerivatives fd;
+  if (!F_.model->EvaluateAtTau(F_.params.data(), x, tau, Order::kFirst, &fd)) return false;
   *xp = fd.xp;
   J_p->setZero(2, F_offset_ + F_.model->num_params());
   J_p->middleCols(F_offset_, F_.model->num_params()) = fd.F_p.leftCols(F_.model->num_params());

@@ -57,6 +57,12 @@ struct IdealDerivatives {
   Eigen::Matrix3d U_X = Eigen::Matrix3d::Identity();
   std::array<Eigen::Matrix3d, 3> U_XX = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
                                          Eigen::Matrix3d::Zero()};
+  // F's implicit variable τ (TakingDerivatives::has_tau) as a function of X̄:
+  // τ_X = τ_x U_X (kFirst), τ_XX = U_Xᵀ τ_xx U_X + Σ_m τ_x(m) U_XX[m] (kSecond).
+  bool has_tau = false;
+  double tau = 0.0;
+  Eigen::RowVector3d tau_X = Eigen::RowVector3d::Zero();
+  Eigen::Matrix3d tau_XX = Eigen::Matrix3d::Zero();
 };
 
 // G∘F∘U at one object point.
@@ -123,6 +129,10 @@ class ImageChain {
   // F∘U with derivatives up to `order` (kSecond also fills H, R and ξ terms).
   bool EvaluateIdeal(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
                      DerivativeSource source = DerivativeSource::kModel) const;
+  // F∘U and its first derivatives with F evaluated at a given value τ of its
+  // implicit variable (TakingModel::EvaluateAtTau: the pushbroom at a scan
+  // time a segment table predicts, no iteration). False if F has none.
+  bool EvaluateIdealAtTau(const Eigen::Vector3d& Xbar, double tau, IdealDerivatives* d) const;
   // G∘F∘U with derivatives up to `order`.
   bool Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
                 DerivativeSource source = DerivativeSource::kModel) const;
@@ -135,8 +145,26 @@ class ImageChain {
   // columns are zero (the universal residual, which has x from its segment).
   bool EvaluateTakingAt(const Eigen::Vector3d& x, Eigen::Vector2d* xp,
                         ChainParamJacobian<2>* J_p) const;
+  // F∘U to second order from U's value x and derivatives U_X, U_XX at X̄,
+  // known already (a segment's U expansion when only F's parameters moved:
+  // U is not evaluated). The U columns of J_p are zero.
+  bool EvaluateIdealThroughU(const Eigen::Vector3d& x, const Eigen::Matrix3d& U_X,
+                             const std::array<Eigen::Matrix3d, 3>& U_XX,
+                             IdealDerivatives* d) const;
+  // The same with F at a given τ (EvaluateIdealAtTau).
+  bool EvaluateTakingAtTau(const Eigen::Vector3d& x, double tau, Eigen::Vector2d* xp,
+                           ChainParamJacobian<2>* J_p) const;
 
  private:
+  // x', K, J_p (and with `second` H, R, ξ, τ and U's terms) of F∘U from F's
+  // derivatives and U's composite Jacobian J_U, Hessian H_U and parameter
+  // Jacobian P_U (paper eqs. 6, 7, 9, 13).
+  void ComposeTaking(const TakingDerivatives& fd, const Eigen::Matrix3d& J_U,
+                     const std::array<Eigen::Matrix3d, 3>& H_U, const ChainParamJacobian<3>& P_U,
+                     bool second, IdealDerivatives* d) const;
+  // EvaluateIdeal, with F at `tau` where not null (kFirst only).
+  bool EvaluateIdealWith(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
+                         DerivativeSource source, const double* tau) const;
   std::vector<Stage<ObjectTransform>> U_;
   Stage<TakingModel> F_;
   std::vector<Stage<ImageCorrection>> G_;

@@ -411,6 +411,10 @@ bool EvaluateAtTime(const double* p, const LineState<double>& s, double t, Order
   const Eigen::RowVector3d t_x = -inv_g_t * a.transpose();
   d->F_x.row(0) = t_x * inv_dt;
   d->F_x.row(1) = ds_de * (e.transpose() + beta * t_x);
+  // The implicit variable τ = t for segment tables (model.h).
+  d->has_tau = true;
+  d->tau = t;
+  d->tau_x = t_x;
 
   d->F_p.setZero(2, K::kNumParams);
   auto column = [&](int col, const Vec3& v, const Vec3& C_theta) {
@@ -481,6 +485,7 @@ bool EvaluateAtTime(const double* p, const LineState<double>& s, double t, Order
   d->F_xx[0] = t_xx * inv_dt;
   d->F_xx[1] = -c_over_p * Q_xx;
   d->R_F = d->F_xx;
+  d->tau_xx = t_xx;
   return true;
 }
 
@@ -606,6 +611,13 @@ bool CircularOrbitPushbroomModel::EvaluateAtScanTime(const double* params,
   LineState<double> s;
   ComputeLineState(params, base, x.data(), t, &s);
   return EvaluateAtTime(params, s, t, order, d);
+}
+
+bool CircularOrbitPushbroomModel::EvaluateAtTau(const double* params, const Eigen::Vector3d& x,
+                                                double tau, Order order,
+                                                TakingDerivatives* d) const {
+  if (order == Order::kSecond) return false;
+  return EvaluateAtScanTime(params, x, tau, order, d);
 }
 
 bool CircularOrbitPushbroomModel::EvaluateAutodiff(const double* params,

@@ -141,6 +141,9 @@ class CircularOrbitPushbroomModel final : public TakingModel {
   bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
                         TakingDerivatives* d) const override;
   // C(0) and its Jacobian (columns r, incl, lon_node, u0).
+  // τ is the scan time t (s): EvaluateAtScanTime (kValue, kFirst only).
+  bool EvaluateAtTau(const double* params, const Eigen::Vector3d& x, double tau, Order order,
+                     TakingDerivatives* d) const override;
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;
   // r = |eye|; lon_node and u0 put C(0) on eye with incl kept and the

@@ -102,22 +102,37 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   }
   SegmentTableOptions table_options = options.table;
   std::vector<Eigen::Vector3d> samples;
-  const double evaluations =
-      std::max(1.0, static_cast<double>(std::max(observations, 1)) *
-                        std::max(1, options.evaluations_per_observation));
+  // The solver evaluates each observation about once per iteration
+  // value-only and once with Jacobians: `pairs` of evaluations.
+  const int iterations = std::max(1, options.expected_iterations);
+  const double pairs = static_cast<double>(std::max(observations, 1)) * iterations;
   const double samples_per_segment = 27.0 + options.table.random_samples;
   if (options.mode == EvaluationMode::kAuto) {
-    // The chain's cost first: it bounds the table worth building. A segment
-    // costs ~3 chain evaluations per sample to build; a lookup at least
-    // kLookupFloor_ns; a table of n segments can pay only if
-    //   2·kLookupFloor_ns + n·samples·3·t_direct / evaluations < t_direct.
+    // The chain's cost first, both halves (value; value with the Jacobians
+    // the residual needs): it bounds the table worth building. A segment
+    // costs ~3 chain evaluations per sample to build and ~11 per refresh;
+    // each table evaluation at least kLookupFloor_ns; a table of n segments
+    // can pay only if
+    //   2·kLookupFloor_ns + n·segment_cost / pairs < t_value + t_jacobian.
     constexpr double kLookupFloor_ns = 20.0;
     samples = TimingPoints(box, points, options.table.seed);
     choice->direct_ns = NanosecondsPerCall(
         samples, options.timing_repeats,
         [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
-    const double budget = evaluations * (choice->direct_ns - 2.0 * kLookupFloor_ns) /
-                          (3.0 * samples_per_segment * std::max(choice->direct_ns, 1e-3));
+    choice->direct_jacobian_ns = NanosecondsPerCall(
+        samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+          IdealDerivatives d;
+          Eigen::Matrix2d G_xp;
+          if (chain.EvaluateIdeal(X, Order::kFirst, &d)) {
+            chain.EvaluateCorrection(d.xp, xpk, &G_xp, nullptr);
+          }
+        });
+    const double saving_ns = choice->direct_ns + choice->direct_jacobian_ns - 2.0 * kLookupFloor_ns;
+    // Per segment: its build (~3 chain evaluations per sample) and a
+    // refresh per iteration (a re-formed centre and 8 corner samples).
+    const double segment_cost_ns = (3.0 * samples_per_segment + iterations * (3.0 + 8.0)) *
+                                   std::max(choice->direct_ns, 1e-3);
+    const double budget = pairs * saving_ns / segment_cost_ns;
     const int most = static_cast<int>(std::clamp(budget, 1.0, 1e9));
     table_options.max_segments =
         std::min({table_options.max_segments, options.auto_max_segments, most});
@@ -165,22 +180,48 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
                                           Eigen::Vector2d xp;
                                           if (built.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
                                         });
-  // The residual evaluates the chain at the point for its parameter
-  // Jacobian in any case: a table saves only on the value-only evaluations
-  // (about half of them), and costs its build (its rigorous evaluations, ~3
-  // chain evaluations each with the second-order ones at segment centres),
-  // spread over the observations' evaluations. Both sides are measured here
-  // and now, so their ratio does not depend on the machine's load.
-  const double build_ns = 3.0 * built.stats().rigorous_evaluations * choice->direct_ns;
-  const double table_cost_ns = 2.0 * choice->table_ns + build_ns / evaluations;
-  if (table_cost_ns < choice->direct_ns) {
+  // With Jacobians, as the universal residual: the form's value and ∂x'/∂X̄,
+  // G, and the parameter Jacobian at the point (TaylorSegment::
+  // IdealParamJacobian: F at the tabulated τ, or F alone where U is fixed).
+  choice->table_jacobian_ns = NanosecondsPerCall(
+      samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+        const TaylorSegment& segment = built.Find(X);
+        Eigen::Vector2d xp;
+        Eigen::Matrix<double, 2, 3> J_form;
+        Eigen::Matrix2d G_xp;
+        ChainParamJacobian<2> J_p;
+        if (segment.EvaluateWithJacobian(X, &xp, &J_form) &&
+            chain.EvaluateCorrection(xp, xpk, &G_xp, nullptr)) {
+          segment.IdealParamJacobian(chain, X, options.u_fixed, &J_p);
+        }
+      });
+  // The build and one refresh per iteration, spread over the observations'
+  // evaluations (a refresh of a copy: the same work as after a step).
+  {
+    // The first refresh also keeps U at the corners; the second is what
+    // each iteration pays.
+    SegmentTable probe = built;
+    probe.Refresh(chain, table_options);
+    const auto refresh_start = Clock::now();
+    probe.Refresh(chain, table_options);
+    choice->refresh_seconds = Seconds(refresh_start);
+  }
+  const double build_ns =
+      1e9 * (choice->build_seconds + iterations * choice->refresh_seconds);
+  const double table_cost_ns = choice->table_ns + choice->table_jacobian_ns + build_ns / pairs;
+  const double direct_cost_ns = choice->direct_ns + choice->direct_jacobian_ns;
+  if (table_cost_ns < direct_cost_ns) {
     choice->table = true;
-    choice->reason = Format("2 x table %.0f ns + build %.0f ns < chain %.0f ns", choice->table_ns,
-                            build_ns / evaluations, choice->direct_ns);
+    choice->reason = Format("table %.0f + %.0f ns + build/refreshes %.0f ns", choice->table_ns,
+                            choice->table_jacobian_ns, build_ns / pairs) +
+                     Format(" < chain %.0f + %.0f ns (value + Jacobians)", choice->direct_ns,
+                            choice->direct_jacobian_ns);
     *table = std::move(built);
   } else {
-    choice->reason = Format("chain %.0f ns <= 2 x table %.0f ns + build %.0f ns: direct",
-                            choice->direct_ns, choice->table_ns, build_ns / evaluations);
+    choice->reason = Format("chain %.0f + %.0f ns <= table %.0f", choice->direct_ns,
+                            choice->direct_jacobian_ns, choice->table_ns) +
+                     Format(" + %.0f ns + build/refreshes %.0f ns (value + Jacobians): direct",
+                            choice->table_jacobian_ns, build_ns / pairs);
     *table = SegmentTable::Direct(box);
   }
   return true;

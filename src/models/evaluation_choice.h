@@ -8,22 +8,26 @@
 // kAuto decides by cost, measured on this machine:
 //   - a form that is exact with one segment (affine U, frame-like F: R = 0)
 //     is always tabulated — one segment, no error, cheaper than the chain;
-//   - otherwise the chain's cost t_direct is timed first, and a table is
+//   - otherwise the chain's cost is timed first, value-only (t_value) and
+//     with the Jacobians the residual needs (t_jacobian), and a table is
 //     built with at most as many segments as could pay for themselves (a
-//     segment costs ~3·t_direct per verification sample; see below) and at
+//     segment costs ~3·t_value per verification sample; see below) and at
 //     most `auto_max_segments` (past ~2000 segments, ~0.5 MB, lookups leave
 //     the cache); if it cannot meet the tolerance within them, the chain is
 //     evaluated directly;
-//   - else the cost per evaluation of the table (lookup + form) and of the
-//     chain are timed over the points, and the table is chosen if
-//       2·t_table + t_build / (observations · evaluations_per_observation) < t_direct,
-//     since the residual evaluates the chain at the point for its parameter
-//     Jacobian anyway and a table saves only on the value-only half of the
-//     evaluations; t_build = 3·t_direct per rigorous evaluation the build
-//     made. Both times are measured together, so the choice does not depend
-//     on the machine's load: a map projection (~600 ns through
-//     GeographicLib, ~35 ns through its table) is tabulated, the paper's
-//     curvature + refraction (~50 ns, ~40 ns) is not.
+//   - else the table's costs are timed over the same points, value-only
+//     (lookup + form + G) and with Jacobians (the form's ∂x'/∂X̄ and the
+//     parameter Jacobian as the residual takes it: the chain at the point,
+//     F at the tabulated τ for a pushbroom, F alone where U is fixed), one
+//     refresh is timed (what every iteration pays once F's parameters
+//     moved), and the table is chosen if
+//       t_table_value + t_table_jacobian + (t_build + n·t_refresh) / (n·obs)
+//         < t_value + t_jacobian,
+//     n = expected_iterations (each evaluates every observation about once
+//     with and once without Jacobians). All of it is measured within a few
+//     milliseconds, so the machine's load affects both sides alike: a map
+//     projection (~600 ns through GeographicLib, ~35 ns through its table) is
+//     tabulated, the paper's curvature + refraction (~50 ns, ~40 ns) is not.
 
 #ifndef UNIAT_MODELS_EVALUATION_CHOICE_H_
 #define UNIAT_MODELS_EVALUATION_CHOICE_H_
@@ -48,10 +52,16 @@ struct EvaluationChoiceOptions {
   EvaluationMode mode = EvaluationMode::kAuto;
   SegmentTableOptions table;
   int auto_max_segments = 2000;
-  // How often the solver evaluates each observation over an adjustment
-  // (values and Jacobians, ~2 per iteration): amortises the build time.
-  int evaluations_per_observation = 40;
+  // Solver iterations an adjustment is expected to take: each evaluates
+  // every observation about twice (a trial value, then Jacobians) and
+  // refreshes the table once (SegmentTable::Refresh) — what the build and
+  // the refreshes are spread over.
+  int expected_iterations = 10;
   int timing_repeats = 2;  // the fastest of this many timing passes (0.1 ms each) counts
+  // Whether the residual takes F alone at the segment's x ≈ U(X̄) for the
+  // parameter Jacobian (U without free parameters and viewpoint:
+  // adjust::UniversalResidual::UFixedFor); the table's cost is timed so.
+  bool u_fixed = false;
 };
 
 // What was chosen and why.
@@ -63,8 +73,13 @@ struct EvaluationChoice {
   bool met_tolerance = false;   // that table met the tolerance
   double max_error = 0.0;       // its largest sampled error (observed units)
   double build_seconds = 0.0;   // time to build it
+  double refresh_seconds = 0.0; // time to refresh it once (0: not timed)
   double table_ns = 0.0;        // per evaluation of x'_k through the table (0: not timed)
   double direct_ns = 0.0;       // per evaluation of x'_k through the chain (0: not timed)
+  // The same with the Jacobians the universal residual needs (∂/∂X̄ and the
+  // parameters; 0: not timed).
+  double table_jacobian_ns = 0.0;
+  double direct_jacobian_ns = 0.0;
 };
 
 // Builds the evaluation of `chain` over `box` (the image's object space) as

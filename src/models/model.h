@@ -202,6 +202,16 @@ struct TakingDerivatives {
   Eigen::RowVector3d xi_x = Eigen::RowVector3d::Zero();  // ∂ξ/∂x
   Eigen::Matrix3d xi_xx = Eigen::Matrix3d::Zero();       // ∂²ξ/∂x²
   std::array<Eigen::Matrix3d, 2> R_F = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
+  // A model that solves for an implicit variable τ (tau) before it gives x'
+  // (a pushbroom's scan time t*, paper eq. 12) reports τ(x) with its total
+  // derivatives through that solution: has_tau, tau and tau_x with kFirst,
+  // tau_xx with kSecond. A segment table carries τ's second-order form, and
+  // the universal residual evaluates the model at the tabulated τ
+  // (TakingModel::EvaluateAtTau) instead of solving again per observation.
+  bool has_tau = false;
+  double tau = 0.0;
+  Eigen::RowVector3d tau_x = Eigen::RowVector3d::Zero();  // ∂τ/∂x
+  Eigen::Matrix3d tau_xx = Eigen::Matrix3d::Zero();       // ∂²τ/∂x²
 };
 
 class TakingModel : public Model {
@@ -230,6 +240,16 @@ class TakingModel : public Model {
   // (x, m), leaving the attitude as it is: centres read in X̄ are brought into
   // x through U with it. False if the model has no such parameters (RPC).
   virtual bool SetProjectionCentre(double* params, const Eigen::Vector3d& eye) const {
+    return false;
+  }
+  // For a model with an implicit variable τ (TakingDerivatives::has_tau):
+  // x' and the derivatives of Evaluate up to `order` (kValue or kFirst) at
+  // the GIVEN τ, without solving for it; the derivatives carry the implicit
+  // term as if τ were the solution (∂τ/∂z = −(∂g/∂z)/(∂g/∂τ) for the
+  // model's equation g(τ; x, p) = 0). At the solution this is Evaluate. False
+  // for models without one (the default) or where undefined at τ.
+  virtual bool EvaluateAtTau(const double* params, const Eigen::Vector3d& x, double tau,
+                             Order order, TakingDerivatives* d) const {
     return false;
   }
 };

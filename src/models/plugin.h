@@ -41,7 +41,8 @@ namespace uniat::models {
 // what a compiled plugin sees (a virtual added, a struct's layout, a
 // signature, a constant such as kMaxModelParams): plugins built against
 // another version are refused, not called.
-inline constexpr int kPluginInterfaceVersion = 1;
+// 2: TakingModel::EvaluateAtTau and TakingDerivatives' τ fields (implicit variables).
+inline constexpr int kPluginInterfaceVersion = 2;
 
 // The exported names.
 inline constexpr const char* kPluginVersionSymbol = "uniat_plugin_interface_version";

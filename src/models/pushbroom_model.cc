@@ -536,6 +536,10 @@ bool EvaluateAtTime(const double* p, const AttitudeBase& base, const double* x, 
     t_d->t_x = t_x;
     for (int col = 0; col < K::kNumParams; ++col) t_d->t_p[col] = t_p[col];
   }
+  // The implicit variable τ = t for segment tables (model.h).
+  d->has_tau = true;
+  d->tau = t;
+  d->tau_x = t_x;
   if (order == Order::kFirst) return true;
 
   Eigen::Matrix3d t_xx, Q_xx, xi_xx;
@@ -555,6 +559,7 @@ bool EvaluateAtTime(const double* p, const AttitudeBase& base, const double* x, 
   } else {
     d->R_F = d->F_xx;
   }
+  d->tau_xx = t_xx;
   if (t_d != nullptr) t_d->t_xx = t_xx;
   return true;
 }
@@ -631,6 +636,12 @@ bool PushbroomModel::EvaluateWithScanTime(const double* p, const Eigen::Vector3d
 bool PushbroomModel::Evaluate(const double* params, const Eigen::Vector3d& x, Order order,
                               TakingDerivatives* d) const {
   return EvaluateWithScanTime(params, x, order, d, nullptr, ratio_form_);
+}
+
+bool PushbroomModel::EvaluateAtTau(const double* params, const Eigen::Vector3d& x, double tau,
+                                   Order order, TakingDerivatives* d) const {
+  if (order == Order::kSecond) return false;
+  return EvaluateAtScanTime(params, x, tau, order, d, nullptr, ratio_form_);
 }
 
 bool PushbroomModel::EvaluateAutodiff(const double* params, const Eigen::Vector3d& x,

@@ -141,6 +141,11 @@ class PushbroomModel final : public TakingModel {
   // Everything by Jets through PushbroomKernel::Project (the reference).
   bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
                         TakingDerivatives* d) const override;
+  // The implicit variable τ is the scan time t (s): (ℓ, s) and the first
+  // derivatives at a given t, no iteration (EvaluateAtScanTime); kSecond is
+  // refused (the Hessian is only defined at the root).
+  bool EvaluateAtTau(const double* params, const Eigen::Vector3d& x, double tau, Order order,
+                     TakingDerivatives* d) const override;
   // C(0) = C0, ∂/∂C0 = I.
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;

@@ -43,6 +43,9 @@ bool SegmentTableOptions::Check(std::string* error) const {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The most a halving of a box can divide the second-order form's error by
+// (its remainder is of third order in the box size).
+constexpr double kErrorRatioPerHalving = 8.0;
 
 // |G(form(X̄)) − G(F(U(X̄)))| at one point; kInf where the form refuses a
 // point the chain accepts; NaN where the chain itself is undefined.
@@ -110,6 +113,73 @@ SampleResult SampleError(const TaylorSegment& segment, const ImageChain& chain, 
   return result;
 }
 
+// |form − chain| at the 8 corners of the verification box: where the form's
+// third-order remainder peaks. A refresh after the solver moved F's
+// parameters re-checks these only (the error's pattern moves little with the
+// parameters; the build sampled the box in full).
+// `corner_x` (may be null) holds U(X̄) at the corners, where U is as it was
+// when they were computed: the chain's value there is then F∘G alone.
+SampleResult SampleCorners(const TaylorSegment& segment, const ImageChain& chain, const Box& box,
+                           const SegmentTableOptions& options, const CornerPoints* corner_x) {
+  SampleResult result;
+  const Box verify = VerificationBox(chain, box, options.verify_scale);
+  for (int corner = 0; corner < 8; ++corner) {
+    Eigen::Vector3d X;
+    for (int a = 0; a < 3; ++a) X[a] = (corner >> a) & 1 ? verify.hi[a] : verify.lo[a];
+    ++result.evaluations;
+    double e;
+    if (corner_x != nullptr) {
+      Eigen::Vector2d ideal, rigorous, xp, form;
+      const Eigen::Vector3d& x = (*corner_x)[corner];
+      if (!x.allFinite() || !chain.F().model->Project(chain.F().params.data(), x, &ideal) ||
+          !chain.Correct(ideal, &rigorous)) {
+        e = std::numeric_limits<double>::quiet_NaN();
+      } else if (!segment.Evaluate(X, &xp) || !chain.Correct(xp, &form)) {
+        e = kInf;
+      } else {
+        e = (form - rigorous).norm();
+        if (!std::isfinite(e)) e = kInf;
+      }
+    } else {
+      e = PointError(segment, chain, X);
+    }
+    if (std::isnan(e)) {
+      ++result.skipped;
+    } else {
+      result.max_error = std::max(result.max_error, e);
+    }
+  }
+  if (result.skipped == result.evaluations) result.max_error = kInf;
+  return result;
+}
+
+// U(X̄) at the 8 corners of a segment's verification box (NaN where U is
+// undefined).
+CornerPoints CornerCartesian(const ImageChain& chain, const Box& box,
+                             const SegmentTableOptions& options) {
+  CornerPoints out;
+  const Box verify = VerificationBox(chain, box, options.verify_scale);
+  for (int corner = 0; corner < 8; ++corner) {
+    Eigen::Vector3d X;
+    for (int a = 0; a < 3; ++a) X[a] = (corner >> a) & 1 ? verify.hi[a] : verify.lo[a];
+    if (!chain.ApplyU(X, &out[corner])) {
+      out[corner].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return out;
+}
+
+// The parameters of U's stages, and whether none of them takes a viewpoint.
+std::vector<std::vector<double>> ObjectSystemParams(const ImageChain& chain, bool* viewpoint_free) {
+  std::vector<std::vector<double>> out;
+  *viewpoint_free = true;
+  for (const auto& stage : chain.U()) {
+    out.push_back(stage.params);
+    if (stage.model->uses_eye()) *viewpoint_free = false;
+  }
+  return out;
+}
+
 // A segment for a box: at its centre, or at an inner point where the chain
 // is defined.
 bool BuildSegmentInBox(const ImageChain& chain, const Box& box, TaylorSegment* segment) {
@@ -138,13 +208,18 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
   SegmentTable t;
   t.box_ = box;
   t.tolerance_ = options.tolerance;
+  bool viewpoint_free;
+  t.U_params_ = ObjectSystemParams(chain, &viewpoint_free);
   t.nodes_.push_back(Node{});
   struct Pending {
     int node;
     Box box;
     int depth;
+    // A lower bound of this box's error from its parent's sampled error
+    // (0: none known).
+    double error_bound = 0.0;
   };
-  std::deque<Pending> queue = {{0, box, 0}};
+  std::deque<Pending> queue = {{0, box, 0, 0.0}};
   int leaves = 1;  // leaves of the tree so far (pending or accepted)
   bool all_met = true;
   int valid_segments = 0;
@@ -155,20 +230,39 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
   while (!queue.empty()) {
     Pending p = queue.front();
     queue.pop_front();
-    // A box across the kink plane is split there before anything else.
-    if (has_kink && p.box.lo[kink_axis] < kink_value && kink_value < p.box.hi[kink_axis]) {
+    // Splits p's box at `value` along `axis`; the children inherit `bound`
+    // as their error bound.
+    const auto split_box = [&](int axis, double value, double bound) {
       const int first = static_cast<int>(t.nodes_.size());
-      t.nodes_[p.node].axis = kink_axis;
-      t.nodes_[p.node].split = kink_value;
+      t.nodes_[p.node].axis = axis;
+      t.nodes_[p.node].split = value;
       t.nodes_[p.node].child = first;
       t.nodes_.push_back(Node{});
       t.nodes_.push_back(Node{});
       Box lower = p.box, upper = p.box;
-      lower.hi[kink_axis] = kink_value;
-      upper.lo[kink_axis] = kink_value;
-      queue.push_back({first, lower, p.depth + 1});
-      queue.push_back({first + 1, upper, p.depth + 1});
+      lower.hi[axis] = value;
+      upper.lo[axis] = value;
+      queue.push_back({first, lower, p.depth + 1, bound});
+      queue.push_back({first + 1, upper, p.depth + 1, bound});
       ++leaves;
+    };
+    // A box across the kink plane is split there before anything else.
+    if (has_kink && p.box.lo[kink_axis] < kink_value && kink_value < p.box.hi[kink_axis]) {
+      split_box(kink_axis, kink_value, p.error_bound);
+      continue;
+    }
+    const Eigen::Vector3d size = p.box.size();
+    int axis = 0;
+    size.maxCoeff(&axis);
+    const bool can_split = size[axis] > options.min_segment_size && leaves < options.max_segments;
+    const double middle = 0.5 * (p.box.lo[axis] + p.box.hi[axis]);
+    // The form's error is of third order in the box size, so halving a box
+    // divides it by at most 8: a box whose bound exceeds the tolerance
+    // cannot meet it and is split without being formed and sampled (a
+    // footprint that needs 128 segments is then verified at the last levels
+    // only, not at all seven).
+    if (can_split && p.error_bound > options.tolerance) {
+      split_box(axis, middle, p.error_bound / kErrorRatioPerHalving);
       continue;
     }
     TaylorSegment segment;
@@ -182,10 +276,6 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
     } else {
       segment.valid = false;
     }
-    const Eigen::Vector3d size = p.box.size();
-    int axis = 0;
-    size.maxCoeff(&axis);
-    const bool can_split = size[axis] > options.min_segment_size && leaves < options.max_segments;
     if (segment.valid && (err <= options.tolerance || !can_split)) {
       if (err > options.tolerance) all_met = false;
       t.stats_.max_error = std::max(t.stats_.max_error, err);
@@ -209,19 +299,10 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
       t.segment_errors_.push_back(0.0);
       continue;
     }
-    const double split = 0.5 * (p.box.lo[axis] + p.box.hi[axis]);
-    const int first = static_cast<int>(t.nodes_.size());
-    t.nodes_[p.node].axis = axis;
-    t.nodes_[p.node].split = split;
-    t.nodes_[p.node].child = first;
-    t.nodes_.push_back(Node{});
-    t.nodes_.push_back(Node{});
-    Box lower = p.box, upper = p.box;
-    lower.hi[axis] = split;
-    upper.lo[axis] = split;
-    queue.push_back({first, lower, p.depth + 1});
-    queue.push_back({first + 1, upper, p.depth + 1});
-    ++leaves;
+    // Only a sampled, finite error bounds the children's (a hole or a form
+    // that refuses points says nothing about them).
+    split_box(axis, middle,
+              segment.valid && std::isfinite(err) ? err / kErrorRatioPerHalving : 0.0);
   }
   if (valid_segments == 0) {
     *error = "the chain is undefined everywhere in the segment table's box";
@@ -241,17 +322,35 @@ bool SegmentTable::ReplaceSegment(int i, const TaylorSegment& segment) {
 
 bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& options) {
   std::vector<TaylorSegment> fresh(segments_.size());
-  std::mt19937 rng(options.seed);
   double max_error = 0.0;
   int evaluations = 0;
   bool met = true;
+  // Where U and its parameters are as they were (only F moved), each
+  // segment is re-formed through its own U expansion: U is not evaluated.
+  bool viewpoint_free;
+  std::vector<std::vector<double>> U_params = ObjectSystemParams(chain, &viewpoint_free);
+  const bool same_U = viewpoint_free && U_params == U_params_;
+  // The corners' x = U(X̄) are kept while U stays as it is: a refresh then
+  // evaluates F alone there.
+  if (!same_U || corner_x_.size() != segments_.size()) {
+    corner_x_.clear();
+    if (viewpoint_free && !chain.U().empty()) {
+      for (size_t i = 0; i < segments_.size(); ++i) {
+        corner_x_.push_back(CornerCartesian(chain, segment_boxes_[i], options));
+      }
+    }
+  }
   for (size_t i = 0; i < segments_.size(); ++i) {
     if (!segments_[i].valid) {
       fresh[i] = segments_[i];  // a hole stays a hole
       continue;
     }
-    if (!TaylorSegment::Build(chain, segments_[i].Xbar0, &fresh[i])) return false;
-    const SampleResult sample = SampleError(fresh[i], chain, segment_boxes_[i], options, &rng);
+    if (!(same_U ? TaylorSegment::Reform(chain, segments_[i], &fresh[i])
+                 : TaylorSegment::Build(chain, segments_[i].Xbar0, &fresh[i]))) {
+      return false;
+    }
+    const SampleResult sample = SampleCorners(fresh[i], chain, segment_boxes_[i], options,
+                                              corner_x_.empty() ? nullptr : &corner_x_[i]);
     evaluations += sample.evaluations;
     const double e = sample.skipped == sample.evaluations ? 0.0 : sample.max_error;
     // A segment the build could not split below the tolerance (at
@@ -265,6 +364,7 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
     if (e > tolerance_) met = false;
   }
   segments_ = std::move(fresh);
+  U_params_ = std::move(U_params);
   stats_.max_error = max_error;
   stats_.met_tolerance = met;
   stats_.rigorous_evaluations += evaluations;

@@ -13,7 +13,12 @@
 // the 27 points of a 3×3×3 grid (corners, edge and face midpoints, centre)
 // and random interior points, over the box enlarged by `verify_scale` about
 // its centre, so that trial points a little past a face stay in tolerance.
-// Lookup descends the binary split tree: O(log n). A box across the chain's
+// The form's error is of third order in the box size, so a halving divides
+// it by at most 8: children of a box that erred by more than 8× the
+// tolerance are split again without being formed and sampled (their bound,
+// the parent's error / 8, still exceeds it), which leaves the verification
+// work to the last levels. Lookup descends the binary split tree: O(log n).
+// A box across the chain's
 // kink plane (ObjectTransform::KinkPlane, the water surface of two-media) is
 // split there first, and a segment is verified on its own side only: no
 // segment straddles the kink.
@@ -21,6 +26,7 @@
 #ifndef UNIAT_MODELS_SEGMENT_TABLE_H_
 #define UNIAT_MODELS_SEGMENT_TABLE_H_
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,6 +37,9 @@
 #include "models/taylor_form.h"
 
 namespace uniat::models {
+
+// Points at the 8 corners of a box.
+using CornerPoints = std::array<Eigen::Vector3d, 8>;
 
 // An axis-aligned box in object space X̄.
 struct Box {
@@ -107,10 +116,12 @@ class SegmentTable {
   bool ReplaceSegment(int i, const TaylorSegment& segment);
 
   // Re-forms every segment at its centre for the chain's current parameters
-  // and re-samples its error, keeping the split structure (so observations'
-  // segment indices stay valid). False — the table unchanged — if a segment
-  // can no longer be formed or now exceeds the tolerance (a segment the
-  // build could not bring below it: 1.5× its error then): build anew then.
+  // (through the segment's own U expansion where only F's parameters moved
+  // and U has no viewpoint) and re-checks its error at the 8 corners of its
+  // verification box, keeping the split structure (so observations' segment
+  // indices stay valid). False — the table unchanged — if a segment can no
+  // longer be formed or now exceeds the tolerance (a segment the build could
+  // not bring below it: 1.5× its error then): build anew then.
   bool Refresh(const ImageChain& chain, const SegmentTableOptions& options);
 
   // Makes every segment refuse every point (a table that could not be
@@ -142,6 +153,10 @@ class SegmentTable {
   std::vector<TaylorSegment> segments_;
   std::vector<Box> segment_boxes_;
   std::vector<double> segment_errors_;  // each segment's sampled error at its build
+  std::vector<std::vector<double>> U_params_;  // U's parameters the segments were formed with
+  // Per segment, U(X̄) at its verification box's corners for those U
+  // parameters (viewpoint-free U only; empty until the first refresh).
+  std::vector<CornerPoints> corner_x_;
   Box box_;
   SegmentTableStats stats_;
   double tolerance_ = 0.0;

@@ -11,6 +11,19 @@ bool TaylorSegment::Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
                           TaylorSegment* segment) {
   IdealDerivatives d;
   if (!chain.EvaluateIdeal(Xbar0, Order::kSecond, &d)) return false;
+  return FromDerivatives(chain, Xbar0, d, segment);
+}
+
+bool TaylorSegment::Reform(const ImageChain& chain, const TaylorSegment& previous,
+                           TaylorSegment* segment) {
+  if (!previous.has_U) return Build(chain, previous.Xbar0, segment);
+  IdealDerivatives d;
+  if (!chain.EvaluateIdealThroughU(previous.x0, previous.U_X, previous.U_XX, &d)) return false;
+  return FromDerivatives(chain, previous.Xbar0, d, segment);
+}
+
+bool TaylorSegment::FromDerivatives(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
+                                    const IdealDerivatives& d, TaylorSegment* segment) {
   segment->valid = true;
   segment->Xbar0 = Xbar0;
   segment->xp0 = d.xp;
@@ -32,6 +45,14 @@ bool TaylorSegment::Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
     segment->has_xi_quad = false;
   }
   segment->exact = chain.IsAffineU() && !segment->has_R && !segment->has_xi_quad;
+  segment->has_tau = d.has_tau;
+  segment->tau0 = d.tau;
+  segment->tau_X = d.tau_X;
+  segment->tau_R = 0.5 * (d.tau_XX + d.tau_XX.transpose());
+  if (d.has_tau && d.has_ratio) {
+    const Eigen::Matrix3d sym = d.tau_X.transpose() * d.xi_X;
+    segment->tau_R += (sym + sym.transpose()) / d.xi;
+  }
   segment->has_U = !chain.U().empty();
   segment->x0 = d.x;
   segment->U_X = d.U_X;
@@ -70,6 +91,23 @@ bool TaylorSegment::EvaluateWithJacobian(const Eigen::Vector3d& Xbar, Eigen::Vec
   *xp = xp0 + s * q;
   // ∂(s q)/∂X̄ = s q_X − (s/(ξ0 + dξ)) q ⊗ ∂dξ/∂X̄
   *J = s * q_X - (s / denominator) * q * dxi_X;
+  return true;
+}
+
+bool TaylorSegment::IdealParamJacobian(const ImageChain& chain, const Eigen::Vector3d& Xbar,
+                                       bool u_fixed, ChainParamJacobian<2>* J_p) const {
+  if (has_U && u_fixed) {
+    Eigen::Vector2d unused;
+    const Eigen::Vector3d x = ApproximateU(Xbar);
+    return has_tau ? chain.EvaluateTakingAtTau(x, PredictTau(Xbar), &unused, J_p)
+                   : chain.EvaluateTakingAt(x, &unused, J_p);
+  }
+  IdealDerivatives d;
+  if (!(has_tau ? chain.EvaluateIdealAtTau(Xbar, PredictTau(Xbar), &d)
+                : chain.EvaluateIdeal(Xbar, Order::kFirst, &d))) {
+    return false;
+  }
+  *J_p = d.J_p;
   return true;
 }
 

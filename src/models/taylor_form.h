@@ -51,6 +51,27 @@ struct TaylorSegment {
   std::array<Eigen::Matrix3d, 3> U_XX = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
                                          Eigen::Matrix3d::Zero()};
 
+  // The form of F's implicit variable τ (the pushbroom's scan time; paper
+  // eq. 12), with the image coordinates' denominator where they have one:
+  //   τ ≈ τ0 + ξ0/(ξ0 + dξ) · (τ_X·dX̄ + ½ dX̄ᵀ R_τ dX̄),
+  //   R_τ = τ_XX + (τ_Xᵀ ξ_X + ξ_Xᵀ τ_X)/ξ0   (τ_XX without a ratio),
+  // as accurate as the line the form gives. The universal residual evaluates
+  // F's parameter Jacobian at this τ without solving for it per observation
+  // (TakingModel::EvaluateAtTau).
+  bool has_tau = false;
+  double tau0 = 0.0;
+  Eigen::RowVector3d tau_X = Eigen::RowVector3d::Zero();
+  Eigen::Matrix3d tau_R = Eigen::Matrix3d::Zero();  // R_τ
+
+  double PredictTau(const Eigen::Vector3d& Xbar) const {
+    const Eigen::Vector3d dX = Xbar - Xbar0;
+    const double q = tau_X.dot(dX) + 0.5 * dX.dot(tau_R * dX);
+    if (!has_ratio) return tau0 + q;
+    double dxi = xi_lin.dot(dX);
+    if (has_xi_quad) dxi += 0.5 * dX.dot(xi_quad * dX);
+    return tau0 + xi0 / (xi0 + dxi) * q;
+  }
+
   // x ≈ U(X̄) from the expansion (X̄ itself for the identity).
   Eigen::Vector3d ApproximateU(const Eigen::Vector3d& Xbar) const {
     if (!has_U) return Xbar;
@@ -62,6 +83,16 @@ struct TaylorSegment {
 
   // The segment of `chain` at X̄0 (F∘U and its second derivatives there).
   static bool Build(const ImageChain& chain, const Eigen::Vector3d& Xbar0, TaylorSegment* segment);
+  // The segment at `previous`'s centre after only F's parameters changed
+  // (U's are those `previous` was formed with, and U has no viewpoint): F
+  // at previous's x0 through its U expansion; U is not evaluated again (a
+  // map projection's Hessian is ~30 chain evaluations). Build where
+  // previous has no U.
+  static bool Reform(const ImageChain& chain, const TaylorSegment& previous,
+                     TaylorSegment* segment);
+  // The segment at X̄0 from F∘U's derivatives there (kSecond).
+  static bool FromDerivatives(const ImageChain& chain, const Eigen::Vector3d& Xbar0,
+                              const IdealDerivatives& d, TaylorSegment* segment);
 
   // The form's denominator ratio (ξ0 + dξ)/ξ0 below which a point counts as
   // at the horizon and the form refuses it.
@@ -96,6 +127,14 @@ struct TaylorSegment {
   // x' and its Jacobian ∂x'/∂X̄ (2×3, row-major into J) at X̄.
   bool EvaluateWithJacobian(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp,
                             Eigen::Matrix<double, 2, 3>* J) const;
+
+  // ∂x'/∂(U and F parameters) of `chain` at X̄ for a point this segment
+  // covers, as the universal residual takes it: the chain at the point — F
+  // at the segment's τ where F has an implicit variable (no iteration), and
+  // F alone at the segment's x ≈ U(X̄) where `u_fixed` (U has neither free
+  // parameters nor a viewpoint: its columns are zero).
+  bool IdealParamJacobian(const ImageChain& chain, const Eigen::Vector3d& Xbar, bool u_fixed,
+                          ChainParamJacobian<2>* J_p) const;
 };
 
 }  // namespace uniat::models

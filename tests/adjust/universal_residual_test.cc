@@ -32,6 +32,7 @@
 #include "io/text_table.h"
 #include "io_test_util.h"
 #include "models/map_projection_transform.h"
+#include "models/pushbroom_chains.h"
 #include "models/registry.h"
 #include "models/rotation.h"
 
@@ -454,6 +455,82 @@ TEST(UniversalResidual, FixedMapProjectionParameterJacobianFromTheSegment) {
   free_U.column_block[0] = 1;
   free_U.column_index[0] = 0;
   EXPECT_FALSE(UniversalResidual::UFixedFor(chain, free_U));
+}
+
+// A pushbroom behind a fixed map projection through its table: the value
+// from the form, ∂r/∂X̄ from the form, the parameter Jacobian from F alone at
+// the scan time the segment predicts (no Newton per observation) — all as
+// the rigorous residual (Jets through Newton and GeographicLib) gives them,
+// to the table's tolerance.
+TEST(UniversalResidual, PushbroomTableMatchesTheRigorousResidual) {
+  models::ImageChain chain = uniat::testing::PushbroomUtmChain();
+  const models::Box box = uniat::testing::PushbroomFootprint(chain);
+  models::SegmentTableOptions options;
+  options.tolerance = 1e-3;  // px
+  models::SegmentTable table;
+  std::string error;
+  ASSERT_TRUE(models::SegmentTable::Build(chain, box, options, &table, &error)) << error;
+  ASSERT_TRUE(table.stats().met_tolerance);
+  ResidualLayout layout;
+  const int nU = chain.F_offset(), nF = chain.F().model->num_params();
+  layout.block_sizes = {nF};
+  layout.column_block.assign(chain.num_params(), -1);
+  layout.column_index.assign(chain.num_params(), -1);
+  for (int i = 0; i < nF; ++i) {
+    layout.column_block[nU + i] = 0;
+    layout.column_index[nU + i] = i;
+  }
+  layout.Finalise();
+  ASSERT_TRUE(UniversalResidual::UFixedFor(chain, layout));
+  int n = 0;
+  std::vector<RowMatrix> universal_J, rigorous_J;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      const Eigen::Vector3d Xbar =
+          box.lo + box.size().cwiseProduct(Eigen::Vector3d(0.1 + 0.2 * i, 0.1 + 0.2 * j,
+                                                           0.1 + 0.15 * ((i + j) % 5)));
+      Eigen::Vector2d xp;
+      if (!chain.Project(Xbar, &xp)) continue;
+      const Eigen::Vector2d obs = xp + Eigen::Vector2d(0.4, -0.3);
+      UniversalResidual universal(&chain, &table, &layout, obs, Eigen::Matrix2d::Identity());
+      RigorousChainResidual rigorous(&chain, &layout, obs, Eigen::Matrix2d::Identity());
+      const std::vector<const double*> blocks = {Xbar.data(), chain.F().params.data()};
+      const Evaluation eu = Evaluate(universal, blocks);
+      const Evaluation er = Evaluate(rigorous, blocks);
+      ASSERT_TRUE(eu.ok && er.ok);
+      EXPECT_LT((eu.r - er.r).norm(), options.tolerance);
+      EXPECT_TRUE(RowsNear(eu.J[0], er.J[0], 1e-5)) << i << " " << j;
+      universal_J.push_back(eu.J[1]);
+      rigorous_J.push_back(er.J[1]);
+      // Exactly F at the segment's predicted scan time and x ≈ U(X̄).
+      const models::TaylorSegment& segment = table.Find(Xbar);
+      Eigen::Vector2d unused;
+      models::ChainParamJacobian<2> J_tau;
+      ASSERT_TRUE(chain.EvaluateTakingAtTau(segment.ApproximateU(Xbar), segment.PredictTau(Xbar),
+                                            &unused, &J_tau));
+      const RowMatrix expected = -RowMatrix(J_tau.middleCols(nU, nF));
+      EXPECT_TRUE(ColumnsNear(eu.J[1], expected, 1e-12, 1e-15)) << i << " " << j;
+      ++n;
+    }
+  }
+  EXPECT_GE(n, 15);
+  // Against the rigorous parameter Jacobian at t*: the scan time from the
+  // table is t* to ~1e-4 lines, so each entry agrees to 1e-6 of its
+  // column's size over the image (a column that nearly vanishes at one
+  // point — ∂s/∂κ0 ∝ d1 = 0, ∂s/∂p ∝ s − s_c near the centre sample —
+  // changes relatively more there).
+  Eigen::VectorXd column_scale = Eigen::VectorXd::Zero(nF);
+  for (const RowMatrix& J : rigorous_J) {
+    column_scale = column_scale.cwiseMax(J.cwiseAbs().colwise().maxCoeff().transpose());
+  }
+  for (size_t k = 0; k < rigorous_J.size(); ++k) {
+    for (int c = 0; c < nF; ++c) {
+      for (int r = 0; r < 2; ++r) {
+        EXPECT_NEAR(universal_J[k](r, c), rigorous_J[k](r, c), 1e-6 * column_scale[c] + 1e-12)
+            << "point " << k << ", residual " << r << ", parameter " << c;
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Chains, Residuals,

@@ -20,6 +20,7 @@
 #include "models/helmert_transform.h"
 #include "models/identity_transform.h"
 #include "models/model_checks.h"
+#include "models/pushbroom_chains.h"
 #include "test_util.h"
 
 namespace uniat::models {
@@ -592,6 +593,82 @@ TEST(ImageToObjectAtHeight, FailsWhereThePlaneContainsTheCentre) {
   Eigen::Vector3d X;
   EXPECT_FALSE(ImageToObjectAtHeight(chain, Eigen::Vector2d(1.0, 2.0), 1000.0,
                                      Eigen::Vector3d(10, 10, 0), &X));
+}
+
+
+// F's implicit variable through U (chain.h): τ(X̄) = t*(U(X̄)) with τ_X and
+// τ_XX against central differences of the solved scan time and of τ_X;
+// EvaluateIdealAtTau at t* is EvaluateIdeal (kFirst); EvaluateIdealThroughU
+// from U's value and derivatives is EvaluateIdeal (kSecond).
+TEST(ImageChain, ImplicitScanTimeThroughAMapProjection) {
+  const ImageChain chain = testing::PushbroomUtmChain();
+  const Eigen::Vector3d Xbar(testing::kPushbroomUtmEasting - 12000.0,
+                             testing::kPushbroomUtmNorthing + 8000.0, 700.0);
+  IdealDerivatives d;
+  ASSERT_TRUE(chain.EvaluateIdeal(Xbar, Order::kSecond, &d));
+  ASSERT_TRUE(d.has_tau);
+  const auto tau_at = [&](const Eigen::Vector3d& X) {
+    Eigen::Vector3d x;
+    EXPECT_TRUE(chain.ApplyU(X, &x));
+    double t = 0.0;
+    EXPECT_EQ(PushbroomModel::SolveScanTime(chain.F().params.data(), x, &t), ScanTimeStatus::kOk);
+    return t;
+  };
+  EXPECT_EQ(d.tau, tau_at(Xbar));
+  const auto tau_X_at = [&](const Eigen::Vector3d& X) {
+    IdealDerivatives e;
+    EXPECT_TRUE(chain.EvaluateIdeal(X, Order::kFirst, &e));
+    return Eigen::RowVector3d(e.tau_X);
+  };
+  Eigen::RowVector3d tau_X_fd;
+  Eigen::Matrix3d tau_XX_fd;
+  const double h = 2.0;  // m
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Vector3d plus = Xbar, minus = Xbar;
+    plus[a] += h;
+    minus[a] -= h;
+    tau_X_fd[a] = (tau_at(plus) - tau_at(minus)) / (2.0 * h);
+    tau_XX_fd.row(a) = (tau_X_at(plus) - tau_X_at(minus)) / (2.0 * h);
+  }
+  EXPECT_TRUE(MatrixNear(d.tau_X, tau_X_fd, 1e-7));
+  EXPECT_TRUE(MatrixNear(d.tau_XX, tau_XX_fd, 1e-5));
+  EXPECT_GT(d.tau_XX.norm(), 0.0);
+
+  IdealDerivatives first, at;
+  ASSERT_TRUE(chain.EvaluateIdeal(Xbar, Order::kFirst, &first));
+  ASSERT_TRUE(chain.EvaluateIdealAtTau(Xbar, d.tau, &at));
+  EXPECT_TRUE(VectorNear(at.xp, first.xp, 0.0, 0.0));
+  EXPECT_TRUE(MatrixNear(at.K, first.K, 0.0, 0.0));
+  EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(at.J_p), Eigen::MatrixXd(first.J_p), 0.0, 0.0));
+  // One line later: the line moves by one, the sample hardly.
+  ASSERT_TRUE(chain.EvaluateIdealAtTau(Xbar, d.tau + chain.F().params[PushbroomKernel::kDt], &at));
+  EXPECT_NEAR(at.xp[0], first.xp[0] + 1.0, 1e-9);
+  EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(at.J_p), Eigen::MatrixXd(first.J_p), 1e-3));
+
+  IdealDerivatives through;
+  ASSERT_TRUE(chain.EvaluateIdealThroughU(d.x, d.U_X, d.U_XX, &through));
+  EXPECT_TRUE(VectorNear(through.xp, d.xp, 0.0, 0.0));
+  EXPECT_TRUE(MatrixNear(through.K, d.K, 0.0, 0.0));
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_TRUE(MatrixNear(through.R[k], d.R[k], 0.0, 0.0)) << k;
+    EXPECT_TRUE(MatrixNear(through.H[k], d.H[k], 0.0, 0.0)) << k;
+  }
+  EXPECT_EQ(through.xi, d.xi);
+  EXPECT_TRUE(MatrixNear(through.xi_XX, d.xi_XX, 0.0, 0.0));
+  EXPECT_TRUE(MatrixNear(through.tau_XX, d.tau_XX, 0.0, 0.0));
+  // F's columns as EvaluateIdeal's; U's (utm has no free parameter here,
+  // but its columns exist) are zero.
+  const int nF = chain.F().model->num_params();
+  EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(through.J_p.middleCols(chain.F_offset(), nF)),
+                         Eigen::MatrixXd(d.J_p.middleCols(chain.F_offset(), nF)), 0.0, 0.0));
+  EXPECT_EQ(through.J_p.leftCols(chain.F_offset()).norm(), 0.0);
+
+  // A frame chain has no implicit variable.
+  ImageChain frame({}, {std::make_shared<FrameModel>(), FrameModel().DefaultParams()}, {});
+  IdealDerivatives fd;
+  ASSERT_TRUE(frame.EvaluateIdeal(Eigen::Vector3d(1.0, 2.0, -100.0), Order::kSecond, &fd));
+  EXPECT_FALSE(fd.has_tau);
+  EXPECT_FALSE(frame.EvaluateIdealAtTau(Eigen::Vector3d(1.0, 2.0, -100.0), 0.0, &fd));
 }
 
 }  // namespace

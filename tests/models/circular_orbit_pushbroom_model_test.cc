@@ -280,6 +280,18 @@ TEST(CircularOrbitPushbroomModel, EvaluateAtAGivenScanTime) {
     EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(near.F_p), Eigen::MatrixXd(ev.F_p), 1e-3));
     EXPECT_FALSE(CircularOrbitPushbroomModel::EvaluateAtScanTime(p.data(), x, std::nan(""),
                                                                  Order::kFirst, &near));
+    // The same through the interface (τ = t, model.h): Evaluate reports t*
+    // and its gradient (F_x's line row is t_x/Δt); EvaluateAtTau is
+    // EvaluateAtScanTime, Hessians refused.
+    EXPECT_TRUE(ev.has_tau);
+    EXPECT_EQ(ev.tau, t);
+    EXPECT_TRUE(MatrixNear(ev.tau_x / p[K::kDt], ev.F_x.row(0), 1e-14));
+    EXPECT_TRUE(MatrixNear(ev.tau_xx / p[K::kDt], ev.F_xx[0], 1e-14));
+    TakingDerivatives via_tau;
+    ASSERT_TRUE(F.EvaluateAtTau(p.data(), x, t_near, Order::kFirst, &via_tau));
+    EXPECT_EQ(via_tau.xp, near.xp);
+    EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(via_tau.F_p), Eigen::MatrixXd(near.F_p), 0.0, 0.0));
+    EXPECT_FALSE(F.EvaluateAtTau(p.data(), x, t, Order::kSecond, &via_tau));
   }
 }
 

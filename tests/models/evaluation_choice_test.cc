@@ -11,6 +11,7 @@
 #include "models/curvature_refraction_transform.h"
 #include "models/frame_model.h"
 #include "models/map_projection_transform.h"
+#include "models/pushbroom_chains.h"
 #include "models/rotation.h"
 
 namespace uniat::models {
@@ -163,6 +164,43 @@ TEST(EvaluationChoice, AutoTabulatesAMapProjection) {
   EXPECT_EQ(table.num_segments(), 1);
   EXPECT_GT(choice.table_ns, 0.0);
   EXPECT_GT(choice.direct_ns, 5.0 * choice.table_ns);
+}
+
+// A pushbroom behind a map projection: Newton on the scan time and
+// GeographicLib per evaluation. Its table (with the scan time, so that the
+// residual's parameter Jacobian needs no Newton either) pays over many
+// observations, not over a few: both halves of the cost, the build and a
+// refresh are timed.
+TEST(EvaluationChoice, PushbroomTablePaysOverManyObservations) {
+  const ImageChain chain = testing::PushbroomUtmChain();
+  const Box box = testing::PushbroomFootprint(chain);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 400; ++i) {
+    points.push_back(box.lo + (box.hi - box.lo).cwiseProduct(Eigen::Vector3d(
+                                  (i % 20 + 0.5) / 20, (i / 20 + 0.5) / 20, (i % 7 + 0.5) / 7)));
+  }
+  EvaluationChoiceOptions options;
+  options.u_fixed = true;
+  SegmentTable table;
+  EvaluationChoice choice;
+  std::string error;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, points, 1000000, options, &table, &choice, &error))
+      << error;
+  EXPECT_TRUE(choice.table) << choice.reason;
+  EXPECT_TRUE(choice.met_tolerance);
+  EXPECT_GT(choice.direct_ns, 0.0);
+  EXPECT_GT(choice.direct_jacobian_ns, 0.0);
+  EXPECT_GT(choice.table_jacobian_ns, 0.0);
+  EXPECT_GT(choice.refresh_seconds, 0.0);
+  EXPECT_GT(choice.direct_ns + choice.direct_jacobian_ns,
+            2.0 * (choice.table_ns + choice.table_jacobian_ns))
+      << choice.reason;
+  ASSERT_FALSE(table.direct());
+  EXPECT_TRUE(table.segment(0).has_tau);
+
+  ASSERT_TRUE(ChooseEvaluation(chain, box, points, 20, options, &table, &choice, &error)) << error;
+  EXPECT_FALSE(choice.table) << choice.reason;
+  EXPECT_TRUE(table.direct());
 }
 
 TEST(EvaluationChoice, RequiredTableOverAnEmptyBoxFails) {

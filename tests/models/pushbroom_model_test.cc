@@ -547,5 +547,52 @@ TEST(PushbroomModel, ImageToGroundRefusesRaysAwayFromThePlane) {
   EXPECT_TRUE(VectorNear(x, Eigen::Vector3d(7000.0, 800.0, 0.0), 0.0, 1e-9));
 }
 
+// The scan time as the model's implicit variable τ (model.h): Evaluate
+// reports t* with its derivatives, the ones EvaluateWithScanTime gives and
+// central differences of the solved scan time; EvaluateAtTau at t* is
+// Evaluate exactly (both forms); a Hessian at a given τ is refused.
+TEST(PushbroomModel, ReportsTheScanTimeAsItsImplicitVariable) {
+  const PushbroomCase c = Cases()[9];
+  for (bool ratio : {false, true}) {
+    const PushbroomModel F(ratio);
+    ScanTimeDerivatives ts;
+    TakingDerivatives with_t, d;
+    ASSERT_TRUE(PushbroomModel::EvaluateWithScanTime(c.params.data(), c.point, Order::kSecond,
+                                                     &with_t, &ts, ratio));
+    ASSERT_TRUE(F.Evaluate(c.params.data(), c.point, Order::kSecond, &d));
+    EXPECT_TRUE(d.has_tau);
+    EXPECT_EQ(d.tau, ts.t_star);
+    EXPECT_TRUE(MatrixNear(d.tau_x, ts.t_x, 0.0, 0.0));
+    EXPECT_TRUE(MatrixNear(d.tau_xx, ts.t_xx, 0.0, 0.0));
+    for (int a = 0; a < 3; ++a) {
+      const double h = 1.0;  // m
+      Eigen::Vector3d plus = c.point, minus = c.point;
+      plus[a] += h;
+      minus[a] -= h;
+      double t_plus, t_minus;
+      ASSERT_EQ(PushbroomModel::SolveScanTime(c.params.data(), plus, &t_plus), ScanTimeStatus::kOk);
+      ASSERT_EQ(PushbroomModel::SolveScanTime(c.params.data(), minus, &t_minus),
+                ScanTimeStatus::kOk);
+      EXPECT_NEAR(d.tau_x[a], (t_plus - t_minus) / (2.0 * h), 1e-7 * d.tau_x.norm()) << a;
+    }
+    TakingDerivatives first, at;
+    ASSERT_TRUE(F.Evaluate(c.params.data(), c.point, Order::kFirst, &first));
+    ASSERT_TRUE(F.EvaluateAtTau(c.params.data(), c.point, d.tau, Order::kFirst, &at));
+    EXPECT_TRUE(VectorNear(at.xp, first.xp, 0.0, 0.0));
+    EXPECT_TRUE(MatrixNear(at.F_x, first.F_x, 0.0, 0.0));
+    EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(at.F_p), Eigen::MatrixXd(first.F_p), 0.0, 0.0));
+    EXPECT_TRUE(at.has_tau);
+    EXPECT_FALSE(F.EvaluateAtTau(c.params.data(), c.point, d.tau, Order::kSecond, &at));
+  }
+  // A frame camera has no implicit variable.
+  const FrameModel frame;
+  const std::vector<double> p = frame.DefaultParams();
+  TakingDerivatives fd;
+  ASSERT_TRUE(frame.Evaluate(p.data(), Eigen::Vector3d(10.0, 20.0, -1000.0), Order::kSecond, &fd));
+  EXPECT_FALSE(fd.has_tau);
+  EXPECT_FALSE(frame.EvaluateAtTau(p.data(), Eigen::Vector3d(10.0, 20.0, -1000.0), 0.0,
+                                   Order::kFirst, &fd));
+}
+
 }  // namespace
 }  // namespace uniat::models

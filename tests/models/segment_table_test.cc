@@ -17,6 +17,7 @@
 #include "models/curvature_refraction_transform.h"
 #include "models/frame_model.h"
 #include "models/helmert_transform.h"
+#include "models/pushbroom_chains.h"
 #include "models/two_media_transform.h"
 #include "test_util.h"
 
@@ -529,6 +530,72 @@ TEST(SegmentTable, InvalidatedTableRefusesEveryPoint) {
   table.Invalidate();
   EXPECT_FALSE(table.stats().met_tolerance);
   for (const Eigen::Vector3d& X : RandomPoints(box, 50, 3)) EXPECT_FALSE(table.ProjectIdeal(X, &xp));
+}
+
+
+// A pushbroom behind a map projection (the satellite case): the build meets
+// the tolerance at points it never sampled, skipping the levels whose
+// parents erred by more than 8× the tolerance (fewer samples than one full
+// verification per box of the tree); every segment carries the scan-time
+// form.
+TEST(SegmentTable, PushbroomTableSkipsLevelsThatCannotMeetTheTolerance) {
+  const ImageChain chain = testing::PushbroomUtmChain();
+  const Box box = testing::PushbroomFootprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;  // px
+  SegmentTable table = BuildTable(chain, box, options);
+  ASSERT_TRUE(table.stats().met_tolerance);
+  const int n = table.num_segments();
+  EXPECT_GE(n, 16);
+  EXPECT_LE(n, 1024);
+  const int samples_per_box = 27 + options.random_samples;
+  // A tree of n leaves has 2n − 1 boxes; sampled in full it would cost
+  // (2n − 1)·samples; the skipped levels leave at most the last two.
+  EXPECT_LT(table.stats().rigorous_evaluations, (2 * n - 1) * samples_per_box);
+  EXPECT_GE(table.stats().rigorous_evaluations, n * samples_per_box);
+  for (int k = 0; k < n; ++k) ASSERT_TRUE(table.segment(k).has_tau) << k;
+  const TableErrorSample e = MeasureTableError(table, chain, box, 2000, 91);
+  EXPECT_LT(e.max_error, options.tolerance);
+}
+
+// Refresh after the solver moved F's parameters only: each segment is
+// re-formed through its own U expansion (the same coefficients Build gives
+// at its centre) and re-checked at its corners through U(X̄) kept from the
+// first refresh; the moved table still meets the tolerance at unsampled
+// points. A moved U is evaluated again.
+TEST(SegmentTable, PushbroomRefreshReformsThroughTheUExpansion) {
+  ImageChain chain = testing::PushbroomUtmChain();
+  const Box box = testing::PushbroomFootprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  SegmentTable table = BuildTable(chain, box, options);
+  const int n = table.num_segments();
+  for (int step = 0; step < 2; ++step) {
+    chain.mutable_F_params()[PushbroomKernel::kC0y] += 8.0;      // m
+    chain.mutable_F_params()[PushbroomKernel::kPhi0] += 1.0e-5;  // rad
+    chain.Refresh();
+    ASSERT_TRUE(table.Refresh(chain, options)) << step;
+    ASSERT_EQ(table.num_segments(), n);
+    for (int k : {0, n / 3, n - 1}) {
+      TaylorSegment built;
+      ASSERT_TRUE(TaylorSegment::Build(chain, table.segment(k).Xbar0, &built));
+      EXPECT_TRUE(testing::VectorNear(table.segment(k).xp0, built.xp0, 0.0, 0.0)) << k;
+      EXPECT_TRUE(testing::MatrixNear(table.segment(k).K, built.K, 0.0, 0.0)) << k;
+      EXPECT_EQ(table.segment(k).tau0, built.tau0) << k;
+    }
+    const TableErrorSample e = MeasureTableError(table, chain, box, 1000, 92 + step);
+    EXPECT_LT(e.max_error, options.tolerance) << step;
+  }
+  // U moved (the tangent point 1 mrad of longitude east): segments from U
+  // evaluated again, equal to Build's.
+  chain.mutable_U_params(0)[3] += 1e-3;
+  chain.Refresh();
+  if (table.Refresh(chain, options)) {
+    TaylorSegment built;
+    ASSERT_TRUE(TaylorSegment::Build(chain, table.segment(0).Xbar0, &built));
+    EXPECT_TRUE(testing::VectorNear(table.segment(0).x0, built.x0, 0.0, 0.0));
+    EXPECT_TRUE(testing::VectorNear(table.segment(0).xp0, built.xp0, 0.0, 0.0));
+  }
 }
 
 }  // namespace

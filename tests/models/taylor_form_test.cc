@@ -19,6 +19,7 @@
 #include "models/frame_model.h"
 #include "models/helmert_transform.h"
 #include "models/identity_transform.h"
+#include "models/pushbroom_chains.h"
 #include "test_util.h"
 
 namespace uniat::models {
@@ -488,6 +489,90 @@ TEST(TaylorSegment, PlainSecondOrderFormWithoutRatio) {
       EXPECT_TRUE(MatrixNear(J, d.J_X, 1e-10));
     }
   }
+}
+
+
+// The scan-time form of a pushbroom segment (paper eq. 12): its error
+// against the solved t* is of third order (halving dX̄ divides it by ~8), and
+// the parameter Jacobian at the predicted τ (IdealParamJacobian) is the
+// chain's at the point to the size of that error; with u_fixed it is F alone
+// at the segment's x ≈ U(X̄) with U's columns zero.
+TEST(TaylorSegment, PushbroomScanTimeFormIsOfSecondOrder) {
+  const ImageChain chain = testing::PushbroomUtmChain();
+  const Eigen::Vector3d X0(testing::kPushbroomUtmEasting + 3000.0,
+                           testing::kPushbroomUtmNorthing - 5000.0, 1000.0);
+  TaylorSegment segment;
+  ASSERT_TRUE(TaylorSegment::Build(chain, X0, &segment));
+  ASSERT_TRUE(segment.has_tau);
+  const double dt = chain.F().params[PushbroomKernel::kDt];
+  const auto tau_error = [&](const Eigen::Vector3d& dX) {
+    IdealDerivatives d;
+    EXPECT_TRUE(chain.EvaluateIdeal(X0 + dX, Order::kFirst, &d));
+    return std::abs(segment.PredictTau(X0 + dX) - d.tau);
+  };
+  EXPECT_EQ(segment.PredictTau(X0), segment.tau0);
+  const Eigen::Vector3d dX(4000.0, -3000.0, 800.0);
+  const double e_full = tau_error(dX), e_half = tau_error(0.5 * dX);
+  EXPECT_GT(e_full, 0.0);
+  EXPECT_LT(e_full, 1e-3 * dt);  // within 1e-3 lines 5 km away, as the line
+  EXPECT_NEAR(e_full / e_half, 8.0, 1.5);
+
+  const int nU = chain.F_offset(), nF = chain.F().model->num_params();
+  for (const Eigen::Vector3d& step :
+       std::vector<Eigen::Vector3d>{Eigen::Vector3d(0.0, 0.0, 0.0), dX, -0.7 * dX}) {
+    const Eigen::Vector3d X = X0 + step;
+    // Exactly the chain at the predicted τ (u_fixed: F at x ≈ U(X̄)).
+    IdealDerivatives at_tau;
+    ASSERT_TRUE(chain.EvaluateIdealAtTau(X, segment.PredictTau(X), &at_tau));
+    ChainParamJacobian<2> J_p, J_fixed;
+    ASSERT_TRUE(segment.IdealParamJacobian(chain, X, /*u_fixed=*/false, &J_p));
+    EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(J_p), Eigen::MatrixXd(at_tau.J_p), 0.0, 0.0));
+    ASSERT_TRUE(segment.IdealParamJacobian(chain, X, /*u_fixed=*/true, &J_fixed));
+    EXPECT_TRUE(testing::ColumnsNear(Eigen::MatrixXd(J_fixed.middleCols(nU, nF)),
+                                     Eigen::MatrixXd(at_tau.J_p.middleCols(nU, nF)), 1e-6, 1e-12));
+    EXPECT_EQ(J_fixed.leftCols(nU).norm(), 0.0);
+    // Against the chain at t*: the Jacobian a fraction of a line away. A
+    // column that nearly vanishes at t* (∂s/∂κ0 ∝ d1 = 0, ∂ℓ/∂C3 ∝ t³ near
+    // t = 0) changes relatively more, hence the floor of 1e-6 of the largest.
+    IdealDerivatives d;
+    ASSERT_TRUE(chain.EvaluateIdeal(X, Order::kFirst, &d));
+    const double floor = 1e-6 * d.J_p.middleCols(nU, nF).cwiseAbs().maxCoeff();
+    EXPECT_TRUE(testing::ColumnsNear(Eigen::MatrixXd(J_p.middleCols(nU, nF)),
+                                     Eigen::MatrixXd(d.J_p.middleCols(nU, nF)), 1e-4, floor));
+  }
+  // A wrong scan time gives a wrong Jacobian: the τ form is what is used.
+  TaylorSegment shifted = segment;
+  shifted.tau0 += 300.0 * dt;
+  ChainParamJacobian<2> J_right, J_wrong;
+  ASSERT_TRUE(segment.IdealParamJacobian(chain, X0 + dX, false, &J_right));
+  ASSERT_TRUE(shifted.IdealParamJacobian(chain, X0 + dX, false, &J_wrong));
+  EXPECT_FALSE(testing::ColumnsNear(Eigen::MatrixXd(J_wrong), Eigen::MatrixXd(J_right), 1e-4));
+}
+
+// Reform after F's parameters moved: the segment Build would give, without
+// evaluating U again.
+TEST(TaylorSegment, ReformThroughTheUExpansionEqualsBuild) {
+  ImageChain chain = testing::PushbroomUtmChain();
+  const Eigen::Vector3d X0(testing::kPushbroomUtmEasting - 8000.0,
+                           testing::kPushbroomUtmNorthing + 2000.0, 300.0);
+  TaylorSegment before;
+  ASSERT_TRUE(TaylorSegment::Build(chain, X0, &before));
+  chain.mutable_F_params()[PushbroomKernel::kC0x] += 15.0;
+  chain.mutable_F_params()[PushbroomKernel::kOmega0] += 2e-5;
+  chain.Refresh();
+  TaylorSegment built, reformed;
+  ASSERT_TRUE(TaylorSegment::Build(chain, X0, &built));
+  ASSERT_TRUE(TaylorSegment::Reform(chain, before, &reformed));
+  EXPECT_GT(std::abs(built.xp0[1] - before.xp0[1]), 0.1);
+  EXPECT_TRUE(VectorNear(reformed.xp0, built.xp0, 0.0, 0.0));
+  EXPECT_TRUE(MatrixNear(reformed.K, built.K, 0.0, 0.0));
+  for (int k = 0; k < 2; ++k) EXPECT_TRUE(MatrixNear(reformed.R[k], built.R[k], 0.0, 0.0));
+  EXPECT_EQ(reformed.xi0, built.xi0);
+  EXPECT_TRUE(MatrixNear(reformed.xi_quad, built.xi_quad, 0.0, 0.0));
+  EXPECT_EQ(reformed.tau0, built.tau0);
+  EXPECT_TRUE(MatrixNear(reformed.tau_R, built.tau_R, 0.0, 0.0));
+  EXPECT_TRUE(VectorNear(reformed.x0, built.x0, 0.0, 0.0));
+  EXPECT_EQ(reformed.has_U, built.has_U);
 }
 
 }  // namespace
