@@ -22,6 +22,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -81,12 +82,18 @@ Case Build(const std::string& name, const std::string& what, models::ImageChain 
     std::exit(1);
   }
   c.error = models::MeasureTableError(c.table, c.chain, box, 4000, 4242);
-  // Timing points: inside the box where the model projects.
+  // Timing points: inside the box where the model projects, in the order
+  // the solver evaluates them (its residual blocks are sorted by image and
+  // segment, adjustment.cc).
   for (const Eigen::Vector3d& X : PointsIn(box, 8192, 7)) {
     Eigen::Vector2d xp;
     if (c.chain.Project(X, &xp)) c.points.push_back(X);
     if (c.points.size() == 4096) break;
   }
+  std::stable_sort(c.points.begin(), c.points.end(),
+                   [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                     return c.table.FindIndex(a) < c.table.FindIndex(b);
+                   });
   return c;
 }
 
@@ -204,6 +211,10 @@ std::map<std::string, std::string>& PairChoices() {
   static std::map<std::string, std::string> choices;
   return choices;
 }
+std::map<std::string, int>& PairTableSegments() {
+  static std::map<std::string, int> segments;
+  return segments;
+}
 
 void AdjustPair(benchmark::State& state, const std::string& name, adjust::ResidualKind kind,
                 models::EvaluationMode mode = models::EvaluationMode::kAuto) {
@@ -220,12 +231,15 @@ void AdjustPair(benchmark::State& state, const std::string& name, adjust::Residu
     std::string error;
     if (!adjust::Adjust(options, &block, &result, &error)) state.SkipWithError(error.c_str());
     state.counters["iterations"] = static_cast<double>(result.summary.iterations.size());
-    if (kind == adjust::ResidualKind::kUniversal && mode == models::EvaluationMode::kAuto &&
-        !result.evaluation.empty()) {
+    if (kind == adjust::ResidualKind::kUniversal && !result.evaluation.empty()) {
       const models::EvaluationChoice& e = result.evaluation[0];
-      PairChoices()[name] = (e.table ? "table, " + std::to_string(e.segments) + " segments"
-                                     : std::string("direct")) +
-                            " (" + e.reason + ")";
+      if (mode == models::EvaluationMode::kAuto) {
+        PairChoices()[name] = (e.table ? "table, " + std::to_string(e.segments) + " segments"
+                                       : std::string("direct")) +
+                              " (" + e.reason + ")";
+      } else {
+        PairTableSegments()[name] = e.segments;
+      }
     }
   }
 }
@@ -278,15 +292,15 @@ void PrintSummary(const Collector& r) {
               table > 0 ? rigorous / table : 0.0);
   std::printf("\nPushbroom pair adjusted end to end (one thread, no covariance):\n\n"
               "| block | observations | rigorous ms | universal (auto) ms | rigorous / auto | "
-              "universal (table) ms | rigorous / table | evaluation chosen by auto |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---|\n");
+              "universal (table) ms | rigorous / table | table segments (first image) | "
+              "evaluation chosen by auto |\n|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
   for (const char* name : kPairs) {
     const double u = r.Best(std::string("adjust_universal/") + name);
     const double t = r.Best(std::string("adjust_universal_table/") + name);
     const double g = r.Best(std::string("adjust_rigorous/") + name);
-    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.1f | %.2f | %s |\n", name,
+    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.1f | %.2f | %d | %s |\n", name,
                 Pairs().at(name).block.observations.size(), g, u, u > 0 ? g / u : 0.0, t,
-                t > 0 ? g / t : 0.0, PairChoices()[name].c_str());
+                t > 0 ? g / t : 0.0, PairTableSegments()[name], PairChoices()[name].c_str());
   }
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) > 0) {

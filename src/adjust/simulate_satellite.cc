@@ -120,7 +120,9 @@ SimulatedBlock SimulatePushbroomPair(const PushbroomPairOptions& o) {
   hrv.unit = "px";
   hrv.extent = Eigen::Vector4d(-0.5, -0.5, o.lines - 0.5, o.samples - 0.5);  // (line, sample)
   truth.cameras.push_back(hrv);
-  auto F = std::make_shared<models::PushbroomModel>();
+  // As the registry makes "pushbroom" (the ratio form), so that the block
+  // in memory is the block its files describe.
+  auto F = std::make_shared<models::PushbroomModel>(/*ratio_form=*/true);
   const double h_centre = Terrain(0.0, 0.0, o.terrain_min_m, o.terrain_max_m);
   const Eigen::Vector3d target(0.0, 0.0, h_centre);
   const char* ids[2] = {"west", "east"};

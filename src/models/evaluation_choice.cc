@@ -42,7 +42,7 @@ double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeat
 
 std::vector<Eigen::Vector3d> TimingPoints(const Box& box, const std::vector<Eigen::Vector3d>& points,
                                           uint32_t seed) {
-  constexpr size_t kMax = 1000;
+  constexpr size_t kMax = 200;  // enough to time; each pass costs ~kMax chain evaluations
   std::vector<Eigen::Vector3d> out;
   if (!points.empty()) {
     const size_t stride = std::max<size_t>(1, points.size() / kMax);
@@ -198,12 +198,11 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   // The build and one refresh per iteration, spread over the observations'
   // evaluations (a refresh of a copy: the same work as after a step).
   {
-    // The first refresh also keeps U at the corners; the second is what
-    // each iteration pays.
-    SegmentTable probe = built;
-    probe.Refresh(chain, table_options);
+    // The first refresh (at the same parameters: the same segments) also
+    // keeps U at the corners; the second is what each iteration pays.
+    built.Refresh(chain, table_options);
     const auto refresh_start = Clock::now();
-    probe.Refresh(chain, table_options);
+    built.Refresh(chain, table_options);
     choice->refresh_seconds = Seconds(refresh_start);
   }
   const double build_ns =
