@@ -16,25 +16,28 @@ double Seconds(Clock::time_point since) {
 }
 
 // Nanoseconds per call of `f` over `points`: the fastest of `repeats` passes,
-// each pass at least ~0.1 ms long.
+// each at least ~20 µs long (many short passes: a preempted one does not
+// count).
 template <class F>
 double NanosecondsPerCall(const std::vector<Eigen::Vector3d>& points, int repeats, F f) {
   if (points.empty()) return 0.0;
   double best = 1e300;
   volatile double sink = 0.0;
+  size_t next = 0;  // the passes go round the points
   for (int r = 0; r < std::max(1, repeats); ++r) {
     long calls = 0;
     const auto start = Clock::now();
     double elapsed = 0.0;
     do {
-      for (const Eigen::Vector3d& X : points) {
+      for (int k = 0; k < 8; ++k) {
         Eigen::Vector2d xpk = Eigen::Vector2d::Zero();
-        f(X, &xpk);
+        f(points[next], &xpk);
         sink = sink + xpk[0];
+        next = next + 1 == points.size() ? 0 : next + 1;
       }
-      calls += static_cast<long>(points.size());
+      calls += 8;
       elapsed = Seconds(start);
-    } while (elapsed < 1e-4);
+    } while (elapsed < 2e-5);
     best = std::min(best, 1e9 * elapsed / static_cast<double>(calls));
   }
   return best;

@@ -57,7 +57,7 @@ struct EvaluationChoiceOptions {
   // refreshes the table once (SegmentTable::Refresh) — what the build and
   // the refreshes are spread over.
   int expected_iterations = 10;
-  int timing_repeats = 2;  // the fastest of this many timing passes (0.1 ms each) counts
+  int timing_repeats = 8;  // the fastest of this many timing passes (~20 µs each) counts
   // Whether the residual takes F alone at the segment's x ≈ U(X̄) for the
   // parameter Jacobian (U without free parameters and viewpoint:
   // adjust::UniversalResidual::UFixedFor); the table's cost is timed so.
