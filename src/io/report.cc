@@ -1,5 +1,6 @@
 #include "io/report.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -52,6 +53,57 @@ bool ImageAngles(const adjust::Image& image, AngleUnit unit, double* opk) {
   models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
   for (int i = 0; i < 3; ++i) opk[i] /= RadiansPer(unit);
   return true;
+}
+
+// An image parameter as the files give it: angles (unit "rad") in the
+// project's angle unit, the unit named.
+struct ImageParamForFiles {
+  adjust::ParamEstimate estimate;
+  std::string unit;
+};
+
+// The image parameters for the reports: for an image without a row in
+// images.txt (no rotation of its own: a pushbroom), its adjusted centre
+// first (the taking model's centre parameters, in X̄ as the files give
+// centres, σ in metres along x as for images.txt); then the free
+// image-scope parameters beyond centre and rotation (AdjustResult).
+std::vector<ImageParamForFiles> ImageParamsForFiles(const Project& project,
+                                                    const adjust::Block& block,
+                                                    const adjust::AdjustResult& r) {
+  std::vector<ImageParamForFiles> out;
+  const std::string xbar_unit = "object system";
+  for (size_t j = 0; j < block.images.size() && j < r.image_position_sigma.size(); ++j) {
+    const adjust::Image& image = block.images[j];
+    double opk[3];
+    if (ImageAngles(image, project.angle_unit, opk)) continue;  // it has its row
+    const Eigen::Vector3d centre = adjust::ObjectCentre(image);
+    std::array<int, 3> index;
+    if (!centre.allFinite() ||
+        !CentreParams(*image.chain.F().model, image.chain.F().params, &index)) {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a) {
+      const models::ParamInfo& info = image.chain.F().model->params_info()[index[a]];
+      const double sigma = r.image_position_sigma[j][a];
+      out.push_back({{image.id, info.name, centre[a], sigma, sigma > 0.0},
+                     models::CentresAreCartesian(image.chain.U()) ? info.unit : xbar_unit});
+    }
+  }
+  for (const adjust::ParamEstimate& p : r.image_params) {
+    ImageParamForFiles e{p, ""};
+    const int j = block.FindImage(p.block);
+    const int q = j < 0 ? -1 : block.images[j].chain.F().model->ParamIndex(p.name);
+    if (q >= 0) {
+      e.unit = block.images[j].chain.F().model->params_info()[q].unit;
+      if (e.unit == "rad") {
+        e.estimate.value /= RadiansPer(project.angle_unit);
+        e.estimate.sigma /= RadiansPer(project.angle_unit);
+        e.unit = AngleName(project.angle_unit);
+      }
+    }
+    out.push_back(e);
+  }
+  return out;
 }
 
 const char* KindName(adjust::PointKind kind) {
@@ -152,8 +204,10 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
     params.push_back({{"block", p.block}, {"name", p.name}, {"value", p.value}, {"sigma", p.sigma}, {"free", p.free}});
   }
   json image_params = json::array();
-  for (const auto& p : r.image_params) {
-    image_params.push_back({{"image", p.block}, {"name", p.name}, {"value", p.value}, {"sigma", p.sigma}});
+  for (const ImageParamForFiles& e : ImageParamsForFiles(project, block, r)) {
+    const adjust::ParamEstimate& p = e.estimate;
+    image_params.push_back({{"image", p.block}, {"name", p.name}, {"value", p.value},
+                            {"sigma", p.sigma}, {"unit", e.unit}});
   }
   json flagged = json::array();
   for (int k : r.flagged) {
@@ -319,12 +373,16 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
        << std::setprecision(4) << " | " << (p.free ? std::to_string(p.sigma) : "") << " | "
        << (p.free ? "adjusted" : "fixed") << " |\n";
   }
-  if (!r.image_params.empty()) {
-    md << "\n### Image parameters beyond centre and rotation\n\n| image | parameter | value | σ |\n"
-          "|---|---|---:|---:|\n";
-    for (const auto& p : r.image_params) {
+  const std::vector<ImageParamForFiles> image_params = ImageParamsForFiles(project, block, r);
+  if (!image_params.empty()) {
+    md << "\n### Image parameters beyond centre and rotation\n\n"
+          "Centres of images without a rotation of their own (pushbroom) come first, in the "
+          "object system as the files give centres.\n\n"
+          "| image | parameter | value | σ | unit |\n|---|---|---:|---:|---|\n";
+    for (const ImageParamForFiles& e : image_params) {
+      const adjust::ParamEstimate& p = e.estimate;
       md << "| " << p.block << " | " << p.name << " | " << std::setprecision(10) << p.value
-         << std::setprecision(4) << " | " << p.sigma << " |\n";
+         << std::setprecision(4) << " | " << p.sigma << " | " << e.unit << " |\n";
     }
   }
   md << "\n## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";

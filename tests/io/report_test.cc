@@ -369,5 +369,50 @@ TEST_F(Adjusted, FrameBlockHasNoRpcValidityLines) {
   EXPECT_EQ(md.find("RPC bias"), std::string::npos);
 }
 
+
+// A pushbroom image has no row in images.txt (no rotation of its own): its
+// adjusted centre C0 comes first in image_parameters, in the object system
+// as the files give centres (UTM and ellipsoidal height here), with the σ of
+// images.txt; angle parameters are in the project's angle unit.
+TEST(ReportImageParameters, PushbroomCentreInTheObjectSystemAndAnglesInTheFileUnit) {
+  const std::string dir = std::string(UNIAT_SOURCE_DIR) + "/data/synthetic/pushbroom-pair";
+  Project project = ReadProject(dir + "/project.json");
+  ASSERT_EQ(project.angle_unit, AngleUnit::kDeg);
+  adjust::AdjustOptions options = project.adjust_options;
+  options.progress = false;
+  adjust::AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(adjust::Adjust(options, &project.block, &r, &error)) << error;
+  const json report = ReportJson(project, options, r);
+  const json& params = report.at("image_parameters");
+  for (size_t j = 0; j < project.block.images.size(); ++j) {
+    const adjust::Image& image = project.block.images[j];
+    const Eigen::Vector3d centre = adjust::ObjectCentre(image);
+    const char* names[3] = {"C0x", "C0y", "C0z"};
+    int found = 0;
+    for (const json& e : params) {
+      if (e.at("image") != image.id) continue;
+      for (int a = 0; a < 3; ++a) {
+        if (e.at("name") != names[a]) continue;
+        EXPECT_NEAR(e.at("value").get<double>(), centre[a], 1e-6) << image.id << " " << a;
+        EXPECT_DOUBLE_EQ(e.at("sigma").get<double>(), r.image_position_sigma[j][a]);
+        EXPECT_GT(e.at("sigma").get<double>(), 0.0);
+        EXPECT_EQ(e.at("unit"), "object system");
+        ++found;
+      }
+      if (e.at("name") == "omega0") {
+        const int q = image.chain.F().model->ParamIndex("omega0");
+        EXPECT_NEAR(e.at("value").get<double>(), image.chain.F().params[q] * 180.0 / M_PI, 1e-9);
+        EXPECT_EQ(e.at("unit"), "deg");
+      }
+    }
+    EXPECT_EQ(found, 3) << image.id;
+    // The UTM centre, not the cartesian C0 (hundreds of km of northing).
+    EXPECT_GT(centre[1], 5.0e6);
+  }
+  const std::string md = ReportMarkdown(project, options, r);
+  EXPECT_NE(md.find("| west | C0y |"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace uniat::io
