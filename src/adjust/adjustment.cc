@@ -997,9 +997,11 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
 }
 
 bool UFixedPerImage(const Block& block, std::vector<bool>* u_fixed, std::string* error) {
+  u_fixed->assign(block.images.size(), false);
   ParameterSpace space;
   if (!ParameterSpace::Build(block, &space, error)) return false;
-  u_fixed->assign(block.images.size(), false);
+  // The corrections' layout as Adjust starts it (scales do not matter here).
+  for (ParameterBlock& pb : space.blocks()) pb.StartCorrections({});
   for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
     (*u_fixed)[j] =
         UniversalResidual::UFixedFor(block.images[j].chain, LayoutFor(space, j, space.blocks()));

@@ -147,8 +147,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
 // Per image: whether its universal residuals take the parameter Jacobian
 // from F alone at a segment's x ≈ U(X̄) (UniversalResidual::UFixedFor its
 // layout: U without free parameters and without a viewpoint), as Adjust
-// would set up `block`; the table choice times that. False with *error if
-// the block's parameters cannot be laid out.
+// would set up `block`; the table choice times that. False with *error (and
+// every image false) if the block's parameters cannot be laid out.
 bool UFixedPerImage(const Block& block, std::vector<bool>* u_fixed, std::string* error);
 
 }  // namespace uniat::adjust

@@ -74,8 +74,11 @@ bool DescribeSegments(const Block& block, const SegmentsOptions& options,
   for (const Observation& o : block.observations) {
     observed[o.image].push_back(block.points[o.point].Xbar);
   }
+  // Where the parameters cannot be laid out (Adjust will say why), the
+  // tables are still described, timed as if U were free.
   std::vector<bool> u_fixed;
-  if (!UFixedPerImage(block, &u_fixed, error)) return false;
+  std::string layout_error;
+  UFixedPerImage(block, &u_fixed, &layout_error);
   out->clear();
   for (int i = 0; i < static_cast<int>(block.images.size()); ++i) {
     if (only >= 0 && i != only) continue;

@@ -253,6 +253,7 @@ void ImageChain::ComposeTaking(const TakingDerivatives& fd, const Eigen::Matrix3
   d->xi_X = fd.xi_x * J_U;
   d->xi_XX = J_U.transpose() * fd.xi_xx * J_U;
   for (int m = 0; m < 3; ++m) d->xi_XX += fd.xi_x[m] * H_U[m];
+  d->tau_XX.setZero();
   if (fd.has_tau) {
     d->tau_XX = J_U.transpose() * fd.tau_xx * J_U;
     for (int m = 0; m < 3; ++m) d->tau_XX += fd.tau_x[m] * H_U[m];

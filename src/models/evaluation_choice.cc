@@ -202,11 +202,14 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   // evaluations (a refresh of a copy: the same work as after a step).
   {
     // The first refresh (at the same parameters: the same segments) also
-    // keeps U at the corners; the second is what each iteration pays.
-    built.Refresh(chain, table_options);
+    // keeps U at the grid points; the second is what each iteration pays —
+    // through U again where the residual's U is not fixed (its parameters
+    // move, or it takes the viewpoint). A table that cannot be refreshed is
+    // built anew at every iteration.
+    bool refreshed = built.Refresh(chain, table_options);
     const auto refresh_start = Clock::now();
-    built.Refresh(chain, table_options);
-    choice->refresh_seconds = Seconds(refresh_start);
+    refreshed = refreshed && built.Refresh(chain, table_options, /*reuse_U=*/options.u_fixed);
+    choice->refresh_seconds = refreshed ? Seconds(refresh_start) : choice->build_seconds;
   }
   const double build_ns =
       1e9 * (choice->build_seconds + iterations * choice->refresh_seconds);

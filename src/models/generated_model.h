@@ -231,6 +231,7 @@ class GeneratedTakingModel : public TakingModel {
       for (int q = 0; q < kNumParams; ++q) d->F_p(k, q) = outj[k].v[3 + q];
     }
     d->has_ratio = Kernel::kHasRatio;
+    d->has_tau = false;  // a generated kernel has no implicit variable
     if (order == Order::kFirst) return true;
 
     using J2 = generated::Jet2<3>;

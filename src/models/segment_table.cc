@@ -113,35 +113,61 @@ SampleResult SampleError(const TaylorSegment& segment, const ImageChain& chain, 
   return result;
 }
 
-// |form − chain| at the 8 corners of the verification box: where the form's
-// third-order remainder peaks. A refresh after the solver moved F's
-// parameters re-checks these only (the error's pattern moves little with the
-// parameters; the build sampled the box in full).
-// `corner_x` (may be null) holds U(X̄) at the corners, where U is as it was
-// when they were computed: the chain's value there is then F∘G alone.
-SampleResult SampleCorners(const TaylorSegment& segment, const ImageChain& chain, const Box& box,
-                           const SegmentTableOptions& options, const CornerPoints* corner_x) {
-  SampleResult result;
+// The 27 points of the 3×3×3 grid of a segment's verification box (corners,
+// edge and face midpoints, centre): the build's deterministic samples.
+GridPoints VerificationGrid(const ImageChain& chain, const Box& box,
+                            const SegmentTableOptions& options) {
   const Box verify = VerificationBox(chain, box, options.verify_scale);
-  for (int corner = 0; corner < 8; ++corner) {
-    Eigen::Vector3d X;
-    for (int a = 0; a < 3; ++a) X[a] = (corner >> a) & 1 ? verify.hi[a] : verify.lo[a];
+  const Eigen::Vector3d c = verify.centre();
+  const Eigen::Vector3d half = 0.5 * verify.size();
+  GridPoints out;
+  int n = 0;
+  for (int i = -1; i <= 1; ++i) {
+    for (int j = -1; j <= 1; ++j) {
+      for (int k = -1; k <= 1; ++k) {
+        out[n++] = c + Eigen::Vector3d(i * half[0], j * half[1], k * half[2]);
+      }
+    }
+  }
+  return out;
+}
+
+// U(X̄) at those points (NaN where U is undefined).
+GridPoints UAtGrid(const ImageChain& chain, const GridPoints& Xbar) {
+  GridPoints out;
+  for (size_t n = 0; n < Xbar.size(); ++n) {
+    if (!chain.ApplyU(Xbar[n], &out[n])) {
+      out[n].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return out;
+}
+
+// |form − chain| at the grid of a segment's verification box, the check of
+// a refresh after the solver moved the parameters (the build also sampled
+// random interior points). `x` (may be null) holds U(X̄) at the grid points
+// for U as it is: the chain's value there is then G∘F alone.
+SampleResult SampleGrid(const TaylorSegment& segment, const ImageChain& chain, const Box& box,
+                        const SegmentTableOptions& options, const GridPoints* x) {
+  SampleResult result;
+  const GridPoints Xbar = VerificationGrid(chain, box, options);
+  for (size_t n = 0; n < Xbar.size(); ++n) {
     ++result.evaluations;
     double e;
-    if (corner_x != nullptr) {
+    if (x != nullptr) {
       Eigen::Vector2d ideal, rigorous, xp, form;
-      const Eigen::Vector3d& x = (*corner_x)[corner];
-      if (!x.allFinite() || !chain.F().model->Project(chain.F().params.data(), x, &ideal) ||
+      if (!(*x)[n].allFinite() ||
+          !chain.F().model->Project(chain.F().params.data(), (*x)[n], &ideal) ||
           !chain.Correct(ideal, &rigorous)) {
         e = std::numeric_limits<double>::quiet_NaN();
-      } else if (!segment.Evaluate(X, &xp) || !chain.Correct(xp, &form)) {
+      } else if (!segment.Evaluate(Xbar[n], &xp) || !chain.Correct(xp, &form)) {
         e = kInf;
       } else {
         e = (form - rigorous).norm();
         if (!std::isfinite(e)) e = kInf;
       }
     } else {
-      e = PointError(segment, chain, X);
+      e = PointError(segment, chain, Xbar[n]);
     }
     if (std::isnan(e)) {
       ++result.skipped;
@@ -151,22 +177,6 @@ SampleResult SampleCorners(const TaylorSegment& segment, const ImageChain& chain
   }
   if (result.skipped == result.evaluations) result.max_error = kInf;
   return result;
-}
-
-// U(X̄) at the 8 corners of a segment's verification box (NaN where U is
-// undefined).
-CornerPoints CornerCartesian(const ImageChain& chain, const Box& box,
-                             const SegmentTableOptions& options) {
-  CornerPoints out;
-  const Box verify = VerificationBox(chain, box, options.verify_scale);
-  for (int corner = 0; corner < 8; ++corner) {
-    Eigen::Vector3d X;
-    for (int a = 0; a < 3; ++a) X[a] = (corner >> a) & 1 ? verify.hi[a] : verify.lo[a];
-    if (!chain.ApplyU(X, &out[corner])) {
-      out[corner].setConstant(std::numeric_limits<double>::quiet_NaN());
-    }
-  }
-  return out;
 }
 
 // The parameters of U's stages, and whether none of them takes a viewpoint.
@@ -257,10 +267,11 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
     const bool can_split = size[axis] > options.min_segment_size && leaves < options.max_segments;
     const double middle = 0.5 * (p.box.lo[axis] + p.box.hi[axis]);
     // The form's error is of third order in the box size, so halving a box
-    // divides it by at most 8: a box whose bound exceeds the tolerance
-    // cannot meet it and is split without being formed and sampled (a
-    // footprint that needs 128 segments is then verified at the last levels
-    // only, not at all seven).
+    // divides it by about 8 at most (asymptotically; the worst a wrong bound
+    // does is split a box once more than needed): a box whose bound exceeds
+    // the tolerance is split without being formed and sampled. Over a
+    // footprint this saves the sampling of the upper levels (3-25 % of the
+    // build's chain evaluations).
     if (can_split && p.error_bound > options.tolerance) {
       split_box(axis, middle, p.error_bound / kErrorRatioPerHalving);
       continue;
@@ -317,27 +328,31 @@ bool SegmentTable::Build(const ImageChain& chain, const Box& box,
 bool SegmentTable::ReplaceSegment(int i, const TaylorSegment& segment) {
   if (i < 0 || i >= num_segments() || segment.Xbar0 != segments_[i].Xbar0) return false;
   segments_[i] = segment;
+  // Formed for parameters the table does not know: a refresh evaluates U.
+  U_params_.clear();
+  grid_x_.clear();
   return true;
 }
 
-bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& options) {
+bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& options,
+                           bool reuse_U) {
+  if (invalidated_) return false;  // it answers for nothing: build anew
   std::vector<TaylorSegment> fresh(segments_.size());
   double max_error = 0.0;
   int evaluations = 0;
   bool met = true;
   // Where U and its parameters are as they were (only F moved), each
-  // segment is re-formed through its own U expansion: U is not evaluated.
+  // segment is re-formed through its own U expansion and U(X̄) at the grid
+  // points is kept: U is not evaluated.
   bool viewpoint_free;
   std::vector<std::vector<double>> U_params = ObjectSystemParams(chain, &viewpoint_free);
-  const bool same_U = viewpoint_free && U_params == U_params_;
-  // The corners' x = U(X̄) are kept while U stays as it is: a refresh then
-  // evaluates F alone there.
-  if (!same_U || corner_x_.size() != segments_.size()) {
-    corner_x_.clear();
-    if (viewpoint_free && !chain.U().empty()) {
-      for (size_t i = 0; i < segments_.size(); ++i) {
-        corner_x_.push_back(CornerCartesian(chain, segment_boxes_[i], options));
-      }
+  const bool same_U = reuse_U && viewpoint_free && U_params == U_params_;
+  std::vector<GridPoints> grid_x;
+  if (same_U && grid_x_.size() == segments_.size()) {
+    grid_x = grid_x_;
+  } else if (viewpoint_free && !chain.U().empty()) {
+    for (size_t i = 0; i < segments_.size(); ++i) {
+      grid_x.push_back(UAtGrid(chain, VerificationGrid(chain, segment_boxes_[i], options)));
     }
   }
   for (size_t i = 0; i < segments_.size(); ++i) {
@@ -349,8 +364,8 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
                  : TaylorSegment::Build(chain, segments_[i].Xbar0, &fresh[i]))) {
       return false;
     }
-    const SampleResult sample = SampleCorners(fresh[i], chain, segment_boxes_[i], options,
-                                              corner_x_.empty() ? nullptr : &corner_x_[i]);
+    const SampleResult sample = SampleGrid(fresh[i], chain, segment_boxes_[i], options,
+                                           grid_x.empty() ? nullptr : &grid_x[i]);
     evaluations += sample.evaluations;
     const double e = sample.skipped == sample.evaluations ? 0.0 : sample.max_error;
     // A segment the build could not split below the tolerance (at
@@ -363,8 +378,10 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
     max_error = std::max(max_error, e);
     if (e > tolerance_) met = false;
   }
+  // All or nothing: the table and what it keeps of U change together.
   segments_ = std::move(fresh);
   U_params_ = std::move(U_params);
+  grid_x_ = std::move(grid_x);
   stats_.max_error = max_error;
   stats_.met_tolerance = met;
   stats_.rigorous_evaluations += evaluations;
@@ -372,6 +389,7 @@ bool SegmentTable::Refresh(const ImageChain& chain, const SegmentTableOptions& o
 }
 
 void SegmentTable::Invalidate() {
+  invalidated_ = true;
   for (TaylorSegment& s : segments_) s.valid = false;
   stats_.met_tolerance = false;
 }
@@ -385,7 +403,8 @@ SegmentTable SegmentTable::Direct(const Box& box) {
 }
 
 size_t SegmentTable::memory_bytes() const {
-  return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node);
+  return segments_.size() * sizeof(TaylorSegment) + nodes_.size() * sizeof(Node) +
+         grid_x_.size() * sizeof(GridPoints);
 }
 
 TableErrorSample MeasureTableError(const SegmentTable& table, const ImageChain& chain,

@@ -14,10 +14,10 @@
 // and random interior points, over the box enlarged by `verify_scale` about
 // its centre, so that trial points a little past a face stay in tolerance.
 // The form's error is of third order in the box size, so a halving divides
-// it by at most 8: children of a box that erred by more than 8× the
+// it by about 8 at most: children of a box that erred by more than 8× the
 // tolerance are split again without being formed and sampled (their bound,
-// the parent's error / 8, still exceeds it), which leaves the verification
-// work to the last levels. Lookup descends the binary split tree: O(log n).
+// the parent's error / 8, still exceeds it; 3-25 % of a build's chain
+// evaluations). Lookup descends the binary split tree: O(log n).
 // A box across the chain's
 // kink plane (ObjectTransform::KinkPlane, the water surface of two-media) is
 // split there first, and a segment is verified on its own side only: no
@@ -38,8 +38,8 @@
 
 namespace uniat::models {
 
-// Points at the 8 corners of a box.
-using CornerPoints = std::array<Eigen::Vector3d, 8>;
+// The 27 points of a box's 3×3×3 grid.
+using GridPoints = std::array<Eigen::Vector3d, 27>;
 
 // An axis-aligned box in object space X̄.
 struct Box {
@@ -116,16 +116,19 @@ class SegmentTable {
   bool ReplaceSegment(int i, const TaylorSegment& segment);
 
   // Re-forms every segment at its centre for the chain's current parameters
-  // (through the segment's own U expansion where only F's parameters moved
-  // and U has no viewpoint) and re-checks its error at the 8 corners of its
-  // verification box, keeping the split structure (so observations' segment
-  // indices stay valid). False — the table unchanged — if a segment can no
-  // longer be formed or now exceeds the tolerance (a segment the build could
-  // not bring below it: 1.5× its error then): build anew then.
-  bool Refresh(const ImageChain& chain, const SegmentTableOptions& options);
+  // (through the segment's own U expansion where only F's parameters moved,
+  // U has no viewpoint and `reuse_U`) and re-checks its error at the 27
+  // grid points of its verification box (U(X̄) there kept while U stays as
+  // it is), keeping the split structure (so observations' segment indices
+  // stay valid). False — the table unchanged — if a segment can no longer be
+  // formed or now exceeds the tolerance (a segment the build could not bring
+  // below it: 1.5× its error then), or the table was invalidated: build anew
+  // then.
+  bool Refresh(const ImageChain& chain, const SegmentTableOptions& options, bool reuse_U = true);
 
   // Makes every segment refuse every point (a table that could not be
-  // rebuilt for the current parameters must not answer for them).
+  // rebuilt for the current parameters must not answer for them); Refresh
+  // then fails, so that it is built anew.
   void Invalidate();
 
   // The "table" of a chain that is cheaper to evaluate than to tabulate
@@ -154,9 +157,10 @@ class SegmentTable {
   std::vector<Box> segment_boxes_;
   std::vector<double> segment_errors_;  // each segment's sampled error at its build
   std::vector<std::vector<double>> U_params_;  // U's parameters the segments were formed with
-  // Per segment, U(X̄) at its verification box's corners for those U
-  // parameters (viewpoint-free U only; empty until the first refresh).
-  std::vector<CornerPoints> corner_x_;
+  // Per segment, U(X̄) at its verification grid for those U parameters
+  // (viewpoint-free U only; empty until the first refresh).
+  std::vector<GridPoints> grid_x_;
+  bool invalidated_ = false;
   Box box_;
   SegmentTableStats stats_;
   double tolerance_ = 0.0;

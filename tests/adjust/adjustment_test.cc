@@ -12,6 +12,7 @@
 
 #include "adjust/simulate.h"
 #include "models/curvature_refraction_transform.h"
+#include "models/helmert_transform.h"
 #include "models/rotation.h"
 
 namespace uniat::adjust {
@@ -413,6 +414,39 @@ TEST(Adjustment, FreeNetworkTakesItsRotationFromAttitudePriors) {
   double moved = 0.0;
   for (int k = 3; k < 7; ++k) moved += std::abs(sim.block.images[0].chain.F().params[k] - start[k]);
   EXPECT_GT(moved, 0.0);
+}
+
+
+// Whether each image's residuals take the "U fixed" shortcut, as Adjust lays
+// the block out: true behind a Helmert U with its defaults (fixed), false
+// once its scale is free, false behind a viewpoint-dependent U.
+TEST(UFixedPerImage, FollowsTheObjectSystemsFreedomAndViewpoint) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(5));
+  Block block = sim.block;
+  std::shared_ptr<const models::ObjectTransform> helmert = models::MakeHelmertTransform();
+  for (Image& image : block.images) {
+    image.chain = models::ImageChain({{helmert, helmert->DefaultParams()}}, image.chain.F(),
+                                     image.chain.G());
+  }
+  block.object_system_freedom.assign(1, ParamFreedom());
+  std::vector<bool> u_fixed;
+  std::string error;
+  ASSERT_TRUE(UFixedPerImage(block, &u_fixed, &error)) << error;
+  ASSERT_EQ(u_fixed.size(), block.images.size());
+  for (bool f : u_fixed) EXPECT_TRUE(f);
+  block.object_system_freedom[0].free = {"m"};
+  ASSERT_TRUE(UFixedPerImage(block, &u_fixed, &error)) << error;
+  for (bool f : u_fixed) EXPECT_FALSE(f) << "the scale m is an unknown";
+
+  Block curved = sim.block;
+  std::shared_ptr<const models::ObjectTransform> cr = models::MakeCurvatureRefractionTransform();
+  for (Image& image : curved.images) {
+    image.chain = models::ImageChain({{cr, {0.0, 0.0, 6371000.0, 1e-5}}}, image.chain.F(),
+                                     image.chain.G());
+  }
+  curved.object_system_freedom.assign(1, ParamFreedom());
+  ASSERT_TRUE(UFixedPerImage(curved, &u_fixed, &error)) << error;
+  for (bool f : u_fixed) EXPECT_FALSE(f) << "the refraction term takes the viewpoint";
 }
 
 }  // namespace

@@ -586,16 +586,59 @@ TEST(SegmentTable, PushbroomRefreshReformsThroughTheUExpansion) {
     const TableErrorSample e = MeasureTableError(table, chain, box, 1000, 92 + step);
     EXPECT_LT(e.max_error, options.tolerance) << step;
   }
-  // U moved (the tangent point 1 mrad of longitude east): segments from U
-  // evaluated again, equal to Build's.
-  chain.mutable_U_params(0)[3] += 1e-3;
+  // U moved (the tangent point 1e-6 rad, ~6 m, of longitude east): U is
+  // evaluated again — x0 is the new U's, which a re-form through the old
+  // expansion would not give.
+  const Eigen::Vector3d x0_before = table.segment(0).x0;
+  chain.mutable_U_params(0)[3] += 1e-6;
   chain.Refresh();
-  if (table.Refresh(chain, options)) {
-    TaylorSegment built;
-    ASSERT_TRUE(TaylorSegment::Build(chain, table.segment(0).Xbar0, &built));
-    EXPECT_TRUE(testing::VectorNear(table.segment(0).x0, built.x0, 0.0, 0.0));
-    EXPECT_TRUE(testing::VectorNear(table.segment(0).xp0, built.xp0, 0.0, 0.0));
-  }
+  ASSERT_TRUE(table.Refresh(chain, options));
+  TaylorSegment built;
+  ASSERT_TRUE(TaylorSegment::Build(chain, table.segment(0).Xbar0, &built));
+  EXPECT_GT((built.x0 - x0_before).norm(), 1.0);
+  EXPECT_TRUE(testing::VectorNear(table.segment(0).x0, built.x0, 0.0, 0.0));
+  EXPECT_TRUE(testing::VectorNear(table.segment(0).xp0, built.xp0, 0.0, 0.0));
+  const TableErrorSample e = MeasureTableError(table, chain, box, 1000, 95);
+  EXPECT_LT(e.max_error, options.tolerance);
+}
+
+// A refused refresh changes nothing, not even what the table keeps of U:
+// after a U move it refuses, moved back a refresh re-forms exactly as a
+// build at the old parameters would. An invalidated table refuses every
+// refresh (it must be built anew).
+TEST(SegmentTable, RefusedRefreshKeepsItsStateAndInvalidatedTablesAreRebuilt) {
+  ImageChain chain = testing::PushbroomUtmChain();
+  const Box box = testing::PushbroomFootprint(chain);
+  SegmentTableOptions options;
+  options.tolerance = 1e-3;
+  SegmentTable table = BuildTable(chain, box, options);
+  ASSERT_TRUE(table.Refresh(chain, options));  // keeps U at the grid points
+  const std::vector<double> F0 = chain.F().params;
+  const Eigen::Vector2d xp0 = table.segment(0).xp0;
+  // U moved by ~6 m and the focal length 30× (the form's error with it):
+  // refused.
+  chain.mutable_U_params(0)[2] += 1e-6;
+  chain.mutable_F_params()[PushbroomKernel::kC] *= 30.0;
+  chain.Refresh();
+  EXPECT_FALSE(table.Refresh(chain, options));
+  EXPECT_EQ(table.segment(0).xp0, xp0);
+  chain.mutable_U_params(0)[2] -= 1e-6;
+  chain.mutable_F_params() = F0;
+  chain.mutable_F_params()[PushbroomKernel::kC0x] += 5.0;
+  chain.Refresh();
+  ASSERT_TRUE(table.Refresh(chain, options));
+  TaylorSegment built;
+  ASSERT_TRUE(TaylorSegment::Build(chain, table.segment(0).Xbar0, &built));
+  EXPECT_TRUE(testing::VectorNear(table.segment(0).xp0, built.xp0, 0.0, 0.0));
+  EXPECT_TRUE(MeasureTableError(table, chain, box, 500, 96).max_error < options.tolerance);
+
+  table.Invalidate();
+  EXPECT_FALSE(table.Refresh(chain, options));
+  Eigen::Vector2d xp;
+  EXPECT_FALSE(table.ProjectIdeal(box.centre(), &xp));
+  chain.mutable_F_params() = F0;
+  chain.Refresh();
+  EXPECT_FALSE(table.Refresh(chain, options)) << "still invalid at other parameters";
 }
 
 }  // namespace
