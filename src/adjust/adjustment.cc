@@ -254,6 +254,16 @@ class TableManager final : public ceres::EvaluationCallback {
   int refreshes() const { return refreshes_; }
 
  private:
+  // What the evaluation costs depend on: the camera, the models of the
+  // chain and whether U is fixed.
+  std::string ChainKind(int j) const {
+    const models::ImageChain& chain = block_->images[j].chain;
+    std::string kind = std::to_string(block_->images[j].camera) + " " + chain.F().model->name();
+    for (const auto& stage : chain.U()) kind += " U:" + stage.model->name();
+    for (const auto& stage : chain.G()) kind += " G:" + stage.model->name();
+    return kind + (u_fixed_[j] ? " fixed" : "");
+  }
+
   bool PointsLeftBox(int j) const {
     for (int p : observed_[j]) {
       if (!boxes_[j].Contains(block_->points[p].Xbar)) return true;
@@ -291,6 +301,13 @@ class TableManager final : public ceres::EvaluationCallback {
     options.table = block_->table_options;
     options.table.tolerance = block_->ToleranceFor(image);
     options.u_fixed = u_fixed_[j];
+    // An earlier image of the same kind (camera, models, shortcut) was timed:
+    // its costs hold for this one.
+    const std::string kind = ChainKind(j);
+    const auto like = timed_kind_.find(kind);
+    if (like != timed_kind_.end() && chosen_[like->second]) {
+      options.timed_like = &choices_[like->second];
+    }
     // A rebuild during the solve keeps the evaluation chosen at the start:
     // the choice is the image's, not the iterate's.
     if (chosen_[j]) {
@@ -310,6 +327,7 @@ class TableManager final : public ceres::EvaluationCallback {
     if (!chosen_[j]) {
       choices_[j] = choice;
       chosen_[j] = true;
+      timed_kind_.emplace(kind, j);
     } else {
       choices_[j].segments = choice.segments;
       choices_[j].max_error = choice.max_error;
@@ -337,6 +355,7 @@ class TableManager final : public ceres::EvaluationCallback {
   std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)
   std::vector<std::vector<int>> observed_;  // observed points per image
   std::vector<bool> u_fixed_;  // per image: UniversalResidual::UFixedFor its layout
+  std::map<std::string, int> timed_kind_;  // ChainKind -> the first image timed
   int builds_ = 0;
   int refreshes_ = 0;
 };

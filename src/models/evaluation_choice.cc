@@ -105,6 +105,7 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   }
   SegmentTableOptions table_options = options.table;
   std::vector<Eigen::Vector3d> samples;
+  const EvaluationChoice* like = options.timed_like;
   // The solver evaluates each observation about once per iteration
   // value-only and once with Jacobians: `pairs` of evaluations.
   const int iterations = std::max(1, options.expected_iterations);
@@ -119,21 +120,27 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
     //   2·kLookupFloor_ns + n·segment_cost / pairs < t_value + t_jacobian.
     constexpr double kLookupFloor_ns = 20.0;
     samples = TimingPoints(box, points, options.table.seed);
-    choice->direct_ns = NanosecondsPerCall(
-        samples, options.timing_repeats,
-        [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
-    choice->direct_jacobian_ns = NanosecondsPerCall(
-        samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-          IdealDerivatives d;
-          Eigen::Matrix2d G_xp;
-          if (chain.EvaluateIdeal(X, Order::kFirst, &d)) {
-            chain.EvaluateCorrection(d.xp, xpk, &G_xp, nullptr);
-          }
-        });
+    if (like != nullptr && like->direct_ns > 0.0) {
+      choice->direct_ns = like->direct_ns;
+      choice->direct_jacobian_ns = like->direct_jacobian_ns;
+    } else {
+      choice->direct_ns = NanosecondsPerCall(
+          samples, options.timing_repeats,
+          [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
+      choice->direct_jacobian_ns = NanosecondsPerCall(
+          samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+            IdealDerivatives d;
+            Eigen::Matrix2d G_xp;
+            if (chain.EvaluateIdeal(X, Order::kFirst, &d)) {
+              chain.EvaluateCorrection(d.xp, xpk, &G_xp, nullptr);
+            }
+          });
+    }
     const double saving_ns = choice->direct_ns + choice->direct_jacobian_ns - 2.0 * kLookupFloor_ns;
     // Per segment: its build (~3 chain evaluations per sample) and a
-    // refresh per iteration (a re-formed centre and 8 corner samples).
-    const double segment_cost_ns = (3.0 * samples_per_segment + iterations * (3.0 + 8.0)) *
+    // refresh per iteration (a re-formed centre and the 27 grid points, F
+    // alone where U is kept: about half a chain evaluation each).
+    const double segment_cost_ns = (3.0 * samples_per_segment + iterations * (3.0 + 13.5)) *
                                    std::max(choice->direct_ns, 1e-3);
     const double budget = pairs * saving_ns / segment_cost_ns;
     const int most = static_cast<int>(std::clamp(budget, 1.0, 1e9));
@@ -178,38 +185,44 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
                             : "no table could be formed: direct";
     return true;
   }
-  choice->table_ns = NanosecondsPerCall(samples, options.timing_repeats,
-                                        [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-                                          Eigen::Vector2d xp;
-                                          if (built.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
-                                        });
-  // With Jacobians, as the universal residual: the form's value and ∂x'/∂X̄,
-  // G, and the parameter Jacobian at the point (TaylorSegment::
-  // IdealParamJacobian: F at the tabulated τ, or F alone where U is fixed).
-  choice->table_jacobian_ns = NanosecondsPerCall(
-      samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-        const TaylorSegment& segment = built.Find(X);
-        Eigen::Vector2d xp;
-        Eigen::Matrix<double, 2, 3> J_form;
-        Eigen::Matrix2d G_xp;
-        ChainParamJacobian<2> J_p;
-        if (segment.EvaluateWithJacobian(X, &xp, &J_form) &&
-            chain.EvaluateCorrection(xp, xpk, &G_xp, nullptr)) {
-          segment.IdealParamJacobian(chain, X, options.u_fixed, &J_p);
-        }
-      });
-  // The build and one refresh per iteration, spread over the observations'
-  // evaluations (a refresh of a copy: the same work as after a step).
-  {
-    // The first refresh (at the same parameters: the same segments) also
-    // keeps U at the grid points; the second is what each iteration pays —
-    // through U again where the residual's U is not fixed (its parameters
-    // move, or it takes the viewpoint). A table that cannot be refreshed is
-    // built anew at every iteration.
-    bool refreshed = built.Refresh(chain, table_options);
-    const auto refresh_start = Clock::now();
-    refreshed = refreshed && built.Refresh(chain, table_options, /*reuse_U=*/options.u_fixed);
-    choice->refresh_seconds = refreshed ? Seconds(refresh_start) : choice->build_seconds;
+  if (like != nullptr && like->table_ns > 0.0 && like->segments > 0) {
+    choice->table_ns = like->table_ns;
+    choice->table_jacobian_ns = like->table_jacobian_ns;
+    choice->refresh_seconds = like->refresh_seconds * built.num_segments() / like->segments;
+  } else {
+    choice->table_ns = NanosecondsPerCall(samples, options.timing_repeats,
+                                          [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+                                            Eigen::Vector2d xp;
+                                            if (built.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
+                                          });
+    // With Jacobians, as the universal residual: the form's value and ∂x'/∂X̄,
+    // G, and the parameter Jacobian at the point (TaylorSegment::
+    // IdealParamJacobian: F at the tabulated τ, or F alone where U is fixed).
+    choice->table_jacobian_ns = NanosecondsPerCall(
+        samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+          const TaylorSegment& segment = built.Find(X);
+          Eigen::Vector2d xp;
+          Eigen::Matrix<double, 2, 3> J_form;
+          Eigen::Matrix2d G_xp;
+          ChainParamJacobian<2> J_p;
+          if (segment.EvaluateWithJacobian(X, &xp, &J_form) &&
+              chain.EvaluateCorrection(xp, xpk, &G_xp, nullptr)) {
+            segment.IdealParamJacobian(chain, X, options.u_fixed, &J_p);
+          }
+        });
+    // The build and one refresh per iteration, spread over the observations'
+    // evaluations.
+    {
+      // The first refresh (at the same parameters: the same segments) also
+      // keeps U at the grid points; the second is what each iteration pays —
+      // through U again where the residual's U is not fixed (its parameters
+      // move, or it takes the viewpoint). A table that cannot be refreshed is
+      // built anew at every iteration.
+      bool refreshed = built.Refresh(chain, table_options);
+      const auto refresh_start = Clock::now();
+      refreshed = refreshed && built.Refresh(chain, table_options, /*reuse_U=*/options.u_fixed);
+      choice->refresh_seconds = refreshed ? Seconds(refresh_start) : choice->build_seconds;
+    }
   }
   const double build_ns =
       1e9 * (choice->build_seconds + iterations * choice->refresh_seconds);

@@ -48,6 +48,8 @@ enum class EvaluationMode { kAuto, kTable, kDirect };
 bool ParseEvaluationMode(const std::string& text, EvaluationMode* mode);
 const char* EvaluationModeName(EvaluationMode mode);
 
+struct EvaluationChoice;
+
 struct EvaluationChoiceOptions {
   EvaluationMode mode = EvaluationMode::kAuto;
   SegmentTableOptions table;
@@ -62,6 +64,11 @@ struct EvaluationChoiceOptions {
   // parameter Jacobian (U without free parameters and viewpoint:
   // adjust::UniversalResidual::UFixedFor); the table's cost is timed so.
   bool u_fixed = false;
+  // The choice made for a chain of the same kind (the same camera and
+  // models: the block's earlier image), whose per-evaluation costs are taken
+  // instead of timing them again (null: time them). The build is always
+  // measured; a refresh is scaled by the segment counts.
+  const EvaluationChoice* timed_like = nullptr;
 };
 
 // What was chosen and why.

@@ -203,6 +203,44 @@ TEST(EvaluationChoice, PushbroomTablePaysOverManyObservations) {
   EXPECT_TRUE(table.direct());
 }
 
+// A chain of the same kind as one timed before takes its costs (exactly,
+// without timing again); the refresh is scaled by the segment counts; the
+// build is measured and the decision follows those costs.
+TEST(EvaluationChoice, TimedLikeAnEarlierChainOfTheSameKind) {
+  const ImageChain chain = testing::PushbroomUtmChain();
+  const Box box = testing::PushbroomFootprint(chain);
+  EvaluationChoiceOptions options;
+  options.u_fixed = true;
+  SegmentTable table;
+  EvaluationChoice first, second;
+  std::string error;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {}, 1000000, options, &table, &first, &error)) << error;
+  ASSERT_TRUE(first.table) << first.reason;
+  EvaluationChoice like = first;
+  like.direct_ns = 1234.0;       // as if the earlier chain had cost this
+  like.direct_jacobian_ns = 5678.0;
+  like.table_ns = 11.0;
+  like.table_jacobian_ns = 22.0;
+  like.segments = 2 * first.segments;
+  like.refresh_seconds = 2e-3;
+  options.timed_like = &like;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {}, 1000000, options, &table, &second, &error))
+      << error;
+  EXPECT_EQ(second.direct_ns, 1234.0);
+  EXPECT_EQ(second.direct_jacobian_ns, 5678.0);
+  EXPECT_EQ(second.table_ns, 11.0);
+  EXPECT_EQ(second.table_jacobian_ns, 22.0);
+  EXPECT_DOUBLE_EQ(second.refresh_seconds, 1e-3);
+  EXPECT_GT(second.build_seconds, 0.0);
+  EXPECT_TRUE(second.table);
+  // A chain that was cheap: the same table does not pay.
+  like.direct_ns = 5.0;
+  like.direct_jacobian_ns = 10.0;
+  ASSERT_TRUE(ChooseEvaluation(chain, box, {}, 1000000, options, &table, &second, &error))
+      << error;
+  EXPECT_FALSE(second.table) << second.reason;
+}
+
 TEST(EvaluationChoice, RequiredTableOverAnEmptyBoxFails) {
   const ImageChain chain = CurvRefChain();
   EvaluationChoiceOptions options;
