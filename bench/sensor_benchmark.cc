@@ -10,7 +10,9 @@
 //   rpc        an RPC00B image (tests/data/rpc/synthetic_a_RPC.TXT, the
 //              reference vectors' set), direct vs a table, over its validity
 //              box.
-// Table errors are measured at 4000 points the builder never sampled.
+// Table errors are measured at 4000 points the builder never sampled; times
+// are the best of 5 repetitions, points in the order the solver evaluates
+// them (by segment).
 // What the solver pays per observation on the pushbroom (ratio form):
 // residual and Jacobians w.r.t. the point and all 26 parameters, through the
 // table (x' from the form, the parameter Jacobian at the tabulated scan time:
@@ -317,9 +319,11 @@ int main(int argc, char** argv) {
   for (const char* name : uniat::kNames) {
     const std::string n = name;
     benchmark::RegisterBenchmark(("rigorous/" + n).c_str(),
-                                 [n](benchmark::State& s) { uniat::Project(s, n, false); });
+                                 [n](benchmark::State& s) { uniat::Project(s, n, false); })
+        ->Repetitions(5);
     benchmark::RegisterBenchmark(("table/" + n).c_str(),
-                                 [n](benchmark::State& s) { uniat::Project(s, n, true); });
+                                 [n](benchmark::State& s) { uniat::Project(s, n, true); })
+        ->Repetitions(5);
   }
   const std::pair<const char*, uniat::ResidualPath> paths[] = {
       {"residual/table", uniat::ResidualPath::kTable},
@@ -327,7 +331,8 @@ int main(int argc, char** argv) {
       {"residual/rigorous", uniat::ResidualPath::kRigorous}};
   for (const auto& [name, path] : paths) {
     const uniat::ResidualPath p = path;
-    benchmark::RegisterBenchmark(name, [p](benchmark::State& s) { uniat::Residual(s, p); });
+    benchmark::RegisterBenchmark(name, [p](benchmark::State& s) { uniat::Residual(s, p); })
+        ->Repetitions(5);
   }
   uniat::Pairs();
   for (const char* name : uniat::kPairs) {
