@@ -381,10 +381,17 @@ struct EphemerisKernel {
   }
 
   // Analytic first derivatives at the converged τ* (header).
+  // At the solved τ*, or at a given τ (`tau_given`, kValue/kFirst only:
+  // the implicit-time terms as if it were the root).
   static bool Analytic(const EphModel& m, const double* p, const Eigen::Vector3d& x, Order order,
-                       TakingDerivatives* d) {
+                       TakingDerivatives* d, const double* tau_given = nullptr) {
     double tau;
-    if (Solve(m, p, x.data(), &tau) != ScanTimeStatus::kOk) return false;
+    if (tau_given != nullptr) {
+      if (order == Order::kSecond || !std::isfinite(*tau_given)) return false;
+      tau = *tau_given;
+    } else if (Solve(m, p, x.data(), &tau) != ScanTimeStatus::kOk) {
+      return false;
+    }
     using J = ceres::Jet<double, 1>;
     J pj[EphModel::kNumParams], xj[3];
     for (int q = 0; q < EphModel::kNumParams; ++q) pj[q] = J(p[q]);
@@ -455,6 +462,10 @@ struct EphemerisKernel {
     const Eigen::RowVector3d t_x = -g_x / g_t;
     d->F_x.row(0) = line_t * t_x;
     d->F_x.row(1) = s_x + sample_t * t_x;
+    // The implicit variable τ for segment tables (model.h), ECEF here.
+    d->has_tau = true;
+    d->tau = tau;
+    d->tau_x = t_x;
     d->F_p.resize(2, EphModel::kNumParams);
     // ΔP moves C.
     {
@@ -484,7 +495,10 @@ struct EphemerisKernel {
     if (order == Order::kFirst) return true;
     double g0, slope;
     if (!Slope(m, p, x.data(), tau, &g0, &slope) || slope == 0.0) return false;
-    return Hessian(m, p, x, tau, slope, d);
+    if (!Hessian(m, p, x, tau, slope, d)) return false;
+    // ℓ(τ) is linear between the TLC knots: τ_xx = ℓ_xx/ℓ_τ there.
+    d->tau_xx = d->F_xx[0] / line_t;
+    return true;
   }
 
   // (ℓ, s) at τ in the arithmetic of Analytic (a one-variable Jet: its
@@ -647,9 +661,11 @@ Eigen::Vector3d PushbroomEphemerisModel::FromEcef(const Eigen::Vector3d& X) cons
 void PushbroomEphemerisModel::ToObjectFrame(Order order, TakingDerivatives* d) const {
   if (!local_frame_ || order == Order::kValue) return;
   d->F_x = d->F_x * R0_;
+  d->tau_x = d->tau_x * R0_;
   if (order == Order::kSecond) {
     for (int k = 0; k < 2; ++k) d->F_xx[k] = R0_.transpose() * d->F_xx[k] * R0_;
     d->R_F = d->F_xx;
+    d->tau_xx = R0_.transpose() * d->tau_xx * R0_;
   }
 }
 
@@ -667,6 +683,17 @@ bool PushbroomEphemerisModel::Evaluate(const double* params, const Eigen::Vector
     if (!std::isfinite(params[q])) return false;
   }
   if (!EphemerisKernel::Analytic(*this, params, ToEcef(x), order, d)) return false;
+  ToObjectFrame(order, d);
+  return true;
+}
+
+bool PushbroomEphemerisModel::EvaluateAtTau(const double* params, const Eigen::Vector3d& x,
+                                            double tau, Order order,
+                                            TakingDerivatives* d) const {
+  for (int q = 0; q < kNumParams; ++q) {
+    if (!std::isfinite(params[q])) return false;
+  }
+  if (!EphemerisKernel::Analytic(*this, params, ToEcef(x), order, d, &tau)) return false;
   ToObjectFrame(order, d);
   return true;
 }

@@ -129,6 +129,11 @@ class PushbroomEphemerisModel final : public TakingModel {
                 TakingDerivatives* d) const override;
   bool EvaluateAutodiff(const double* params, const Eigen::Vector3d& x, Order order,
                         TakingDerivatives* d) const override;
+  // The implicit variable τ is the scan time (s): Evaluate reports it (τ_xx
+  // = ℓ_xx/ℓ_τ, ℓ(τ) being linear between TLC knots), and this evaluates
+  // at a given τ without Newton (kValue, kFirst).
+  bool EvaluateAtTau(const double* params, const Eigen::Vector3d& x, double tau, Order order,
+                     TakingDerivatives* d) const override;
   // C(τ_ref) (centre line), ∂/∂ΔP = I.
   bool ProjectionCentre(const double* params, Eigen::Vector3d* eye,
                         ParamJacobian<3>* eye_p) const override;

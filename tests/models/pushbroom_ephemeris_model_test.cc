@@ -292,6 +292,53 @@ TEST(PushbroomEphemerisModel, AnalyticDerivativesMatchJets) {
   }
 }
 
+// The scan time as the implicit variable τ (model.h): Evaluate reports τ*
+// with τ_x and τ_xx (against central differences of the solved scan time
+// and of τ_x); EvaluateAtTau at τ* is Evaluate; at a time one line later the
+// line moves by one; Hessians at a given τ are refused.
+TEST(PushbroomEphemerisModel, ReportsTheScanTimeAsItsImplicitVariable) {
+  auto m = Make(Synthetic());
+  const std::vector<double> p = SomeParams();
+  for (const Eigen::Vector3d& x : FootprintPoints(*m, p)) {
+    TakingDerivatives d, first, at;
+    ASSERT_TRUE(m->Evaluate(p.data(), x, Order::kSecond, &d));
+    ASSERT_TRUE(d.has_tau);
+    double tau;
+    ASSERT_EQ(m->SolveScanTime(p.data(), x, &tau), ScanTimeStatus::kOk);
+    EXPECT_EQ(d.tau, tau);
+    const auto tau_x_at = [&](const Eigen::Vector3d& y) {
+      TakingDerivatives e;
+      EXPECT_TRUE(m->Evaluate(p.data(), y, Order::kFirst, &e));
+      return Eigen::RowVector3d(e.tau_x);
+    };
+    Eigen::RowVector3d tau_x_fd;
+    Eigen::Matrix3d tau_xx_fd;
+    const double h = 2.0;  // m
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d plus = x, minus = x;
+      plus[a] += h;
+      minus[a] -= h;
+      double tp, tm;
+      ASSERT_EQ(m->SolveScanTime(p.data(), plus, &tp), ScanTimeStatus::kOk);
+      ASSERT_EQ(m->SolveScanTime(p.data(), minus, &tm), ScanTimeStatus::kOk);
+      tau_x_fd[a] = (tp - tm) / (2.0 * h);
+      tau_xx_fd.row(a) = (tau_x_at(plus) - tau_x_at(minus)) / (2.0 * h);
+    }
+    EXPECT_TRUE(MatrixNear(d.tau_x, tau_x_fd, 0.0, 1e-6 * d.tau_x.norm()));
+    EXPECT_TRUE(MatrixNear(d.tau_xx, tau_xx_fd, 0.0, 1e-4 * d.tau_xx.norm() + 1e-18));
+    ASSERT_TRUE(m->Evaluate(p.data(), x, Order::kFirst, &first));
+    ASSERT_TRUE(m->EvaluateAtTau(p.data(), x, tau, Order::kFirst, &at));
+    EXPECT_EQ(at.xp, first.xp);
+    EXPECT_TRUE(MatrixNear(at.F_x, first.F_x, 0.0, 0.0));
+    EXPECT_TRUE(MatrixNear(Eigen::MatrixXd(at.F_p), Eigen::MatrixXd(first.F_p), 0.0, 0.0));
+    const double line_later = first.xp[0] + 1.0;
+    ASSERT_TRUE(m->EvaluateAtTau(p.data(), x, m->TimeOfLine(line_later), Order::kFirst, &at));
+    EXPECT_NEAR(at.xp[0], line_later, 1e-6);
+    EXPECT_FALSE(m->EvaluateAtTau(p.data(), x, tau, Order::kSecond, &at));
+    EXPECT_FALSE(m->EvaluateAtTau(p.data(), x, std::nan(""), Order::kFirst, &at));
+  }
+}
+
 TEST(PushbroomEphemerisModel, DerivativesMatchCentralDifferences) {
   auto m = Make(Synthetic());
   const std::vector<double> p = SomeParams();
@@ -430,6 +477,8 @@ TEST(PushbroomEphemerisModel, LocalObjectFrame) {
     for (int k = 0; k < 3; ++k) R0.col(k) = local->ToEcef(Eigen::Vector3d::Unit(k)) - local->ToEcef(Eigen::Vector3d::Zero());
     EXPECT_LT((dl.F_x - de.F_x * R0).norm(), 1e-6 * de.F_x.norm());
     EXPECT_LT((dl.F_p - de.F_p).norm(), 1e-6 * de.F_p.norm());
+    EXPECT_LT((dl.tau_x - de.tau_x * R0).norm(), 1e-6 * de.tau_x.norm());
+    EXPECT_LT((dl.tau_xx - R0.transpose() * de.tau_xx * R0).norm(), 1e-6 * de.tau_xx.norm());
     Eigen::Vector3d back;
     ASSERT_TRUE(local->ImageToGround(p.data(), dl.xp[0], dl.xp[1], h, &back));
     EXPECT_LT((back - x).norm(), 1e-4);
