@@ -31,6 +31,7 @@
 #include "io/atomic_file.h"
 #include "io/bal.h"
 #include "io/colmap.h"
+#include "io/model_data.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
@@ -441,6 +442,10 @@ int RunModels() {
   };
   for (const auto& n : registry.TransformNames()) print("U", *registry.MakeTransform(n));
   for (const auto& n : registry.TakingModelNames()) print("F", *registry.MakeTakingModel(n));
+  // Models whose images bring a data file ("model_data").
+  for (const auto& n : uniat::io::DataTakingModelNames()) {
+    print("F", *uniat::io::DataTakingModelDescription(n));
+  }
   for (const auto& n : registry.CorrectionNames()) print("G", *registry.MakeCorrection(n));
   return EXIT_SUCCESS;
 }

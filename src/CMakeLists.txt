@@ -58,6 +58,7 @@ add_library(uniat_io
   io/rpc_file.cc
   io/rpc_writer.cc
   io/dg_metadata.cc
+  io/model_data.cc
 )
 target_include_directories(uniat_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_io PUBLIC uniat_adjust nlohmann_json::nlohmann_json)

@@ -53,7 +53,8 @@ uniat_add_test(models rpc_model_test)
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
 # through UNIAT_SOURCE_DIR (io_test_util.h).
 foreach(name text_table_test json_document_test project_test atomic_file_test
-             bal_test report_test project_writer_test project_adjustment_test colmap_test)
+             bal_test report_test project_writer_test project_adjustment_test colmap_test
+             model_data_test)
   uniat_add_test(io ${name})
   target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "io/json_document.h"
+#include "io/model_data.h"
 #include "io/read_error.h"
 #include "io/rpc_file.h"
 #include "io/text_table.h"
@@ -179,6 +180,9 @@ CameraSpec ReadCamera(const JsonDocument& doc, const json& c, const std::string&
   spec.camera.id = String(doc, c, ptr, "id");
   const std::string model = c.contains("model") ? String(doc, c, ptr, "model") : "frame";
   spec.F = registry.MakeTakingModel(model);
+  // A model whose images bring their own data (model_data.h): the camera
+  // holds its description.
+  if (!spec.F) spec.F = DataTakingModelDescription(model);
   if (!spec.F) doc.Fail(ptr + "/model", "unknown taking model '" + model + "'");
   spec.camera.unit = c.contains("unit") ? String(doc, c, ptr, "unit") : "px";
   if (spec.camera.unit != "px" && spec.camera.unit != "mm" && spec.camera.unit != "um") {
@@ -276,6 +280,8 @@ struct ImageSpec {
   // SAMP_OFF ± SAMP_SCALE (the fitted domain).
   std::string rpc_file;
   Eigen::Vector4d rpc_extent = Eigen::Vector4d::Zero();
+  // "model_data": the resolved path of the file a data model's image brings.
+  std::string model_data;
 };
 
 bool IsRpcModel(const models::TakingModel& F) {
@@ -335,7 +341,8 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
     const std::string ptr = "/images/" + std::to_string(i);
     const json& im = images[i];
     if (!im.is_object()) doc.Fail(ptr, "an image must be an object");
-    CheckKeys(doc, im, ptr, {"id", "camera", "params", "free", "fixed", "rpc_file"}, "image");
+    CheckKeys(doc, im, ptr, {"id", "camera", "params", "free", "fixed", "rpc_file", "model_data"},
+              "image");
     ImageSpec s;
     s.id = String(doc, im, ptr, "id");
     s.camera = String(doc, im, ptr, "camera");
@@ -360,6 +367,23 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
       }
       ReadImageRpc(path, *cam->second.F, &s);
     }
+    // A data model's image: its metadata file (read once the object system
+    // is final, for the model's object frame).
+    if (im.contains("model_data")) {
+      const std::string mptr = ptr + "/model_data";
+      if (!IsDataTakingModel(cam->second.F->name())) {
+        doc.Fail(mptr, "image '" + s.id + "': \"model_data\" needs a camera whose model takes "
+                       "it (pushbroom-ephemeris), not '" + cam->second.F->name() + "'");
+      }
+      if (!im["model_data"].is_string() || im["model_data"].get<std::string>().empty()) {
+        doc.Fail(mptr, "\"model_data\" must name the image's metadata file");
+      }
+      s.model_data = Resolve(doc.path(), im["model_data"].get<std::string>());
+      if (!std::filesystem::is_regular_file(s.model_data)) {
+        doc.Fail(mptr, "image '" + s.id + "': cannot open the model data file '" + s.model_data +
+                           "'");
+      }
+    }
     for (const auto& [name, v] :
          ReadParams(doc, im, ptr, *cam->second.F, unit, HasQuaternion(*cam->second.F))) {
       s.given[name] = v;  // "params" override the file
@@ -374,6 +398,9 @@ std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
 
 bool CentreParams(const models::TakingModel& F, const std::vector<double>& params,
                   std::array<int, 3>* index) {
+  // A data model's centre comes from its data: its position parameters are
+  // corrections (pushbroom-ephemeris: dX dY dZ), not a centre in X̄.
+  if (IsDataTakingModel(F.name())) return false;
   Eigen::Vector3d eye;
   models::ParamJacobian<3> eye_p;
   if (!F.ProjectionCentre(params.data(), &eye, &eye_p)) return false;
@@ -523,6 +550,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   }
   for (const ImageSpec& s : image_specs) {
     if (!s.rpc_file.empty()) project.input_files.push_back(s.rpc_file);
+    if (!s.model_data.empty()) project.input_files.push_back(s.model_data);
   }
   models::BlockSummary summary;
   if (!block.points.empty()) {
@@ -630,6 +658,17 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     for (const auto& [name, v] : s.given) F_given[name] = v;
     models::Stage<models::TakingModel> F;
     F.model = cam.F;
+    const bool data_model = IsDataTakingModel(cam.F->name());
+    if (data_model) {
+      if (s.model_data.empty()) {
+        fail("image '" + s.id + "': a " + cam.F->name() + " camera's image needs \"model_data\" "
+             "(its metadata file; inline images only)");
+      }
+      std::string why;
+      F.model = ReadDataTakingModel(cam.F->name(), s.model_data, U, block.object_system_freedom,
+                                    &why);  // ReadError "file:line: ..." passes through
+      if (!F.model) fail("image '" + s.id + "': " + why);
+    }
     F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given);
     std::vector<models::Stage<models::ImageCorrection>> G;
     for (size_t g = 0; g < cam.G.size(); ++g) {
@@ -643,9 +682,11 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       stage.params = ResolveParams(doc, cam.G_ptr[g], *cam.G[g], given);
       G.push_back(std::move(stage));
     }
-    // The centre is given in X̄, like the points: F holds it in x.
+    // The centre is given in X̄, like the points: F holds it in x (a data
+    // model's comes from its data).
     Eigen::Vector3d centre, centre_x;
-    if (!centres_cartesian && F.model->ProjectionCentre(F.params.data(), &centre, nullptr)) {
+    if (!centres_cartesian && !data_model &&
+        F.model->ProjectionCentre(F.params.data(), &centre, nullptr)) {
       if (!models::CentreToCartesian(U, centre, &centre_x) ||
           !F.model->SetProjectionCentre(F.params.data(), centre_x)) {
         fail("image '" + s.id + "': its projection centre cannot be brought into the cartesian "

@@ -42,7 +42,9 @@ bool ParseAngleUnit(const std::string& text, AngleUnit* unit);
 // TakingModel::SetProjectionCentre moves): (*index)[a] holds axis a of the
 // centre (frame: X0 Y0 Z0; pushbroom: C0x C0y C0z), each a coordinate of it
 // (∂centre/∂p a unit vector). False if F has no centre of three such
-// parameters (RPC). The "gnss" and "priors" tables give them in X̄.
+// parameters (RPC), or where the centre comes from the image's data
+// (pushbroom-ephemeris: its dX dY dZ are corrections). The "gnss" and
+// "priors" tables give them in X̄.
 bool CentreParams(const models::TakingModel& F, const std::vector<double>& params,
                   std::array<int, 3>* index);
 

@@ -597,23 +597,29 @@ PushbroomEphemerisModel::PushbroomEphemerisModel(const SampledEphemeris& e) : da
     for (int j = 0; j < 3; ++j) camera_.R_cb[3 * i + j] = R(i, j);
     camera_.c_b[i] = e.perspective_centre_body_m[i];
   }
+  info_ = Params();
+}
+
+std::vector<ParamInfo> PushbroomEphemerisModel::Params() {
+  std::vector<ParamInfo> info;
   const char* axes[3] = {"roll", "pitch", "yaw"};
   const char* xyz[3] = {"dX", "dY", "dZ"};
   for (int k = 0; k < 3; ++k) {
-    info_.push_back({xyz[k], "m", 0.0, true,
-                     std::string("sensor position offset, ECEF ") + "XYZ"[k], ParamScope::kImage});
+    info.push_back({xyz[k], "m", 0.0, true,
+                    std::string("sensor position offset, ECEF ") + "XYZ"[k], ParamScope::kImage});
   }
   for (int k = 0; k < 3; ++k) {
-    info_.push_back({axes[k], "rad", 0.0, true,
-                     std::string("attitude offset about the body ") + "xyz"[k] + " axis",
-                     ParamScope::kImage});
+    info.push_back({axes[k], "rad", 0.0, true,
+                    std::string("attitude offset about the body ") + "xyz"[k] + " axis",
+                    ParamScope::kImage});
   }
   for (int k = 0; k < 3; ++k) {
-    info_.push_back({std::string(axes[k]) + "_rate", "rad/s", 0.0, false,
-                     std::string("attitude drift about the body ") + "xyz"[k] +
-                         " axis from the centre line's time",
-                     ParamScope::kImage});
+    info.push_back({std::string(axes[k]) + "_rate", "rad/s", 0.0, false,
+                    std::string("attitude drift about the body ") + "xyz"[k] +
+                        " axis from the centre line's time",
+                    ParamScope::kImage});
   }
+  return info;
 }
 
 double PushbroomEphemerisModel::LineOfTime(double tau) const {

@@ -116,6 +116,8 @@ class PushbroomEphemerisModel final : public TakingModel {
   // increasing line knots); nullptr and *error if it is unusable.
   static std::unique_ptr<PushbroomEphemerisModel> Create(const SampledEphemeris& data,
                                                          std::string* error);
+  // The parameters (the same for every instance).
+  static std::vector<ParamInfo> Params();
 
   std::string name() const override { return kName; }
   std::string description() const override {

@@ -13,13 +13,16 @@
 #include <filesystem>
 #include <string>
 
+#include <GeographicLib/Geocentric.hpp>
 #include <gtest/gtest.h>
 
+#include "io/dg_metadata.h"
 #include "io/read_error.h"
 #include "io/rpc_file.h"
 #include "io_test_util.h"
 #include "models/curvature_refraction_transform.h"
 #include "models/map_projection_transform.h"
+#include "models/pushbroom_ephemeris_model.h"
 #include "models/rotation.h"
 #include "models/rpc_model.h"
 
@@ -930,6 +933,138 @@ TEST_F(RpcProject, TabulatedImagesOfAnRpcCameraAreRefused) {
   WriteTextFile(dir_.File("p.json"), text_);
   EXPECT_TRUE(ReadErrorAt([&] { ReadProject(dir_.File("p.json")); }, dir_.File("images.txt"), 2,
                           "needs \"rpc_file\""));
+}
+
+// ---------------------------------------------------------------------------
+// Data models: a "pushbroom-ephemeris" camera, each image's DigitalGlobe
+// metadata file as its "model_data" (tests/data/dg/minimal.xml, copied into
+// the temp dir; the real rpc_WV3.xml from ../shared/data/rpc where present).
+class ModelDataProject : public ::testing::Test {
+ protected:
+  static std::string DgData(const std::string& name) {
+    return std::string(UNIAT_SOURCE_DIR) + "/tests/data/dg/" + name;
+  }
+  void SetUp() override {
+    std::filesystem::create_directories(dir_.File("dg"));
+    for (const char* f : {"minimal.xml", "unclosed.xml"}) {
+      std::filesystem::copy_file(DgData(f), dir_.File(std::string("dg/") + f));
+    }
+  }
+  // A project with `object_system` (JSON, may be empty), one camera and the
+  // images `images` (JSON list body); returns its path.
+  std::string Write(const std::string& object_system, const std::string& camera,
+                    const std::string& images) {
+    text_ = std::string("{\n  \"uniat_project\": 1,\n  \"angle_unit\": \"deg\",\n") +
+            (object_system.empty() ? "" : "  \"object_system\": " + object_system + ",\n") +
+            "  \"height_range\": [0, 1000],\n  \"cameras\": [\n    " + camera + "\n  ],\n" +
+            "  \"images\": [\n" + images + "\n  ]\n}\n";
+    WriteTextFile(dir_.File("p.json"), text_);
+    return dir_.File("p.json");
+  }
+  ScopedTempDir dir_;
+  std::string text_;
+};
+
+TEST_F(ModelDataProject, EachImageBringsItsEphemerisAndTheObjectSystemItsFrame) {
+  const std::string cam =
+      R"({"id": "dg", "model": "pushbroom-ephemeris", "extent": [0, 0, 99, 199]})";
+  const std::string p = Write("", cam, R"(    {"id": "a", "camera": "dg", "model_data": "dg/minimal.xml",
+     "params": {"roll": 0.001}, "free": ["roll_rate"]})");
+  const Project project = ReadProject(p);
+  ASSERT_EQ(project.block.images.size(), 1u);
+  const models::ImageChain& chain = project.block.images[0].chain;
+  EXPECT_EQ(chain.F().model->name(), "pushbroom-ephemeris");
+  const auto* F = dynamic_cast<const models::PushbroomEphemerisModel*>(chain.F().model.get());
+  ASSERT_NE(F, nullptr) << "the image's own model, not the camera's description";
+  EXPECT_FALSE(F->has_object_frame()) << "no object system: ECEF";
+  EXPECT_NEAR(chain.F().params[F->ParamIndex("roll")], 0.001 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(project.block.images[0].freedom.free, std::vector<std::string>{"roll_rate"});
+  EXPECT_NE(std::find(project.input_files.begin(), project.input_files.end(),
+                      dir_.File("dg/minimal.xml")),
+            project.input_files.end());
+  // Priors on the position corrections are on the corrections (not a
+  // centre in X̄ as for a frame camera's X0 Y0 Z0).
+  WriteTextFile(dir_.File("priors.txt"), "# image param value sigma\na dX 0.5 3\na dY 0 3\n");
+  std::string with_priors = text_;
+  with_priors.replace(with_priors.find("\"images\""), 0, "\"priors\": \"priors.txt\",\n  ");
+  WriteTextFile(dir_.File("p.json"), with_priors);
+  const Project priors = ReadProject(dir_.File("p.json"));
+  ASSERT_EQ(priors.block.param_priors.size(), 2u);
+  EXPECT_EQ(priors.block.param_priors[0].param, "dX");
+  EXPECT_EQ(priors.block.param_priors[0].value, 0.5);
+  EXPECT_EQ(priors.block.param_priors[1].sigma, 3.0);
+  // With a map projection its tangent point is the model's object frame.
+  const Project utm = ReadProject(Write(R"({"model": "utm", "params": {"zone": 32}})", cam,
+                                        R"(    {"id": "a", "camera": "dg", "model_data": "dg/minimal.xml"})"));
+  const auto* G = dynamic_cast<const models::PushbroomEphemerisModel*>(
+      utm.block.images[0].chain.F().model.get());
+  ASSERT_NE(G, nullptr);
+  EXPECT_TRUE(G->has_object_frame());
+  const models::Stage<models::ObjectTransform>& U = utm.block.images[0].chain.U()[0];
+  const double lat0 = U.params[U.model->ParamIndex("lat0")];
+  const double lon0 = U.params[U.model->ParamIndex("lon0")];
+  const double h0 = U.params[U.model->ParamIndex("h0")];
+  double X, Y, Z;
+  GeographicLib::Geocentric::WGS84().Forward(lat0 * 180.0 / M_PI, lon0 * 180.0 / M_PI, h0, X, Y, Z);
+  EXPECT_LT((G->ToEcef(Eigen::Vector3d::Zero()) - Eigen::Vector3d(X, Y, Z)).norm(), 1e-6);
+}
+
+TEST_F(ModelDataProject, Errors) {
+  const std::string cam =
+      R"({"id": "dg", "model": "pushbroom-ephemeris", "extent": [0, 0, 99, 199]})";
+  // An image without its data.
+  std::string p = Write("", cam, R"(    {"id": "a", "camera": "dg"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"id\": \"a\""),
+                          "image 'a': a pushbroom-ephemeris camera's image needs \"model_data\""));
+  // A missing file: the project's line of "model_data".
+  p = Write("", cam, R"(    {"id": "a", "camera": "dg",
+     "model_data": "dg/absent.xml"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "absent.xml"),
+                          "image 'a': cannot open the model data file '" +
+                              dir_.File("dg/absent.xml") + "'"));
+  // A malformed file: the reader's file:line passes through.
+  p = Write("", cam, R"(    {"id": "a", "camera": "dg", "model_data": "dg/unclosed.xml"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, dir_.File("dg/unclosed.xml"), 93,
+                          "end tag </isd> does not match <IMD> of line 4"));
+  // model_data on a frame camera.
+  p = Write("", R"({"id": "f", "model": "frame", "extent": [0, 0, 10, 10]})",
+            R"(    {"id": "x", "camera": "f",
+     "model_data": "dg/minimal.xml"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"model_data\""),
+                          "image 'x': \"model_data\" needs a camera whose model takes it"));
+  // An object system without a tangent point, and a free one.
+  p = Write(R"({"model": "helmert"})", cam,
+            R"(    {"id": "a", "camera": "dg", "model_data": "dg/minimal.xml"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"id\": \"a\""),
+                          "needs no object system (ECEF) or one map projection"));
+  p = Write(R"({"model": "utm", "params": {"zone": 32}, "free": ["lat0"]})", cam,
+            R"(    {"id": "a", "camera": "dg", "model_data": "dg/minimal.xml"})");
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"id\": \"a\""),
+                          "needs the object system's tangent point fixed ('lat0' is free)"));
+}
+
+// The real WorldView metadata through a project: in geodetic X̄ the IMD's
+// corner coordinates land on the corner pixels (as the model alone puts
+// them, tests/io/dg_metadata_test.cc).
+TEST_F(ModelDataProject, RealDigitalGlobeImageCornersThroughTheProject) {
+  const std::string path = std::string(UNIAT_SOURCE_DIR) + "/../shared/data/rpc/rpc_WV3.xml";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  const DgMetadata dg = ReadDgMetadata(path);
+  const std::string cam = R"({"id": "wv", "model": "pushbroom-ephemeris", "extent": [0, 0, )" +
+                          std::to_string(dg.num_rows - 1) + ", " +
+                          std::to_string(dg.num_columns - 1) + "]}";
+  const Project project = ReadProject(
+      Write(R"({"model": "geodetic"})", cam,
+            R"(    {"id": "wv", "camera": "wv", "model_data": ")" + path + R"("})"));
+  const models::ImageChain& chain = project.block.images[0].chain;
+  const double H = dg.num_rows - 1.0, W = dg.num_columns - 1.0;
+  const Eigen::Vector2d pixels[4] = {{0, 0}, {0, W}, {H, W}, {H, 0}};  // UL UR LR LL
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Vector2d xp;
+    ASSERT_TRUE(chain.Project(
+        Eigen::Vector3d(dg.corners[k].lat_deg, dg.corners[k].lon_deg, dg.corners[k].height_m), &xp));
+    EXPECT_LT((xp - pixels[k]).norm(), 0.05) << "corner " << k << ": " << xp.transpose();
+  }
 }
 
 }  // namespace
