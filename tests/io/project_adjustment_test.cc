@@ -26,6 +26,7 @@
 #include "io_test_util.h"
 #include "models/chain.h"
 #include "models/map_projection_transform.h"
+#include "models/pushbroom_ephemeris_model.h"
 #include "models/rotation.h"
 #include "models/rpc_model.h"
 
@@ -1113,6 +1114,75 @@ TEST_F(RpcPairAdjustment, WithTheBiasFixedTheResidualsShowIt) {
   EXPECT_GT(r.sigma0, 5.0);
   EXPECT_GT(report["rms_image_residual"].get<double>(), 1.0);  // px; the noise is 0.3
   EXPECT_GT(std::max({r.check_points.rmse_x, r.check_points.rmse_y, r.check_points.rmse_z}), 3.0);
+}
+
+
+// The real WorldView metadata (../shared/data/rpc/rpc_WV3.xml; skipped where
+// absent) as a pushbroom-ephemeris image of a project in UTM: exact image
+// points of 36 control points on the ground (the model's own rays at 50 m),
+// the sensor position started 20 m off; adjusting the position offsets
+// (attitude fixed) recovers the truth, with no special case for the model.
+TEST(ProjectModelData, RealDigitalGlobeImageAdjustedInUtm) {
+  const std::string xml = std::string(UNIAT_SOURCE_DIR) + "/../shared/data/rpc/rpc_WV3.xml";
+  if (!std::filesystem::exists(xml)) GTEST_SKIP() << "shared data absent: " << xml;
+  uniat::testing::ScopedTempDir dir;
+  const auto write_project = [&](const std::string& start, bool with_tables) {
+    uniat::testing::WriteTextFile(
+        dir.File("p.json"),
+        std::string(R"({"uniat_project": 1, "angle_unit": "deg",
+  "object_system": {"model": "utm", "params": {"zone": 44}},
+  "cameras": [{"id": "wv1", "model": "pushbroom-ephemeris", "unit": "px",
+               "extent": [0, 0, 23968, 35179], "sigma": [0.5, 0.5]}],
+  "images": [{"id": "wv", "camera": "wv1", "model_data": ")") + xml + R"(",
+              "params": )" + start + R"(, "fixed": ["roll", "pitch", "yaw"]}],
+  "height_range": [0, 100])" +
+            (with_tables ? R"(, "points": "points.txt", "observations": "observations.txt",
+  "control": "control.txt")"
+                         : "") +
+            "}");
+  };
+  // The truth: no corrections. Points from the model's rays.
+  write_project(R"({"dX": 0})", false);
+  const Project truth = ReadProject(dir.File("p.json"));
+  const models::ImageChain& chain = truth.block.images[0].chain;
+  const auto* F = dynamic_cast<const models::PushbroomEphemerisModel*>(chain.F().model.get());
+  ASSERT_NE(F, nullptr);
+  std::ostringstream points, observations, control;
+  points.precision(12);
+  observations.precision(12);
+  control.precision(12);
+  points << "# id X Y Z\n";
+  observations << "# image point x y\n";
+  control << "# point X Y Z sx sy sz\n";
+  int n = 0;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const double line = 1000.0 + 4300.0 * i, sample = 1500.0 + 6400.0 * j;
+      Eigen::Vector3d x, Xbar;
+      ASSERT_TRUE(F->ImageToGround(chain.F().params.data(), line, sample, 50.0, &x));
+      ASSERT_TRUE(models::CentreToObject(chain.U(), x, &Xbar));
+      Eigen::Vector2d xp;
+      ASSERT_TRUE(chain.Project(Xbar, &xp));
+      const std::string id = "G" + std::to_string(n++);
+      points << id << " " << Xbar.transpose() << "\n";
+      control << id << " " << Xbar.transpose() << " 0.01 0.01 0.01\n";
+      observations << "wv " << id << " " << xp[0] << " " << xp[1] << "\n";
+    }
+  }
+  uniat::testing::WriteTextFile(dir.File("points.txt"), points.str());
+  uniat::testing::WriteTextFile(dir.File("observations.txt"), observations.str());
+  uniat::testing::WriteTextFile(dir.File("control.txt"), control.str());
+  write_project(R"({"dX": 20, "dY": -15, "dZ": 10})", true);
+  Project project = ReadProject(dir.File("p.json"));
+  adjust::AdjustOptions options = project.adjust_options;
+  options.progress = false;
+  adjust::AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(adjust::Adjust(options, &project.block, &r, &error)) << error;
+  ASSERT_TRUE(r.IsSolutionUsable()) << r.summary.BriefReport();
+  const std::vector<double>& p = project.block.images[0].chain.F().params;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], 0.0, 1e-3) << "position offset " << k;
+  EXPECT_LT(r.rms_image_residual, 1e-4);
 }
 
 }  // namespace

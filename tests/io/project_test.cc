@@ -920,7 +920,7 @@ TEST_F(RpcProject, Errors) {
   p = Write(cam, R"(    {"id": "a", "camera": "wv", "rpcfile": "rpc/synthetic_a_RPC.TXT"})");
   EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "rpcfile"),
                           "unknown image key \"rpcfile\" (known: id, camera, params, free, fixed, "
-                          "rpc_file)"));
+                          "rpc_file, model_data)"));
 }
 
 // The image table stays frame-only: an RPC camera's tabulated image has no
