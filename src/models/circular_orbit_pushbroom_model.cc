@@ -670,26 +670,9 @@ bool CircularOrbitPushbroomModel::InFront(const double* params, const Eigen::Vec
 }
 
 bool CircularOrbitPushbroomModel::CheckParams(const double* p, std::string* error) const {
-  for (int q = 0; q < K::kNumParams; ++q) {
-    if (!std::isfinite(p[q])) {
-      *error = "circular-orbit-pushbroom parameter " + info_[q].name + " is not finite";
-      return false;
-    }
-  }
+  if (!CheckLineSensorParams(K::kName, info_, p, K::kC, K::kP, K::kDt, error)) return false;
   if (!(p[K::kRadius] > 0.0)) {
     *error = "orbit radius r must be > 0 m, got " + FormatNumber(p[K::kRadius]);
-    return false;
-  }
-  if (!(p[K::kC] > 0.0)) {
-    *error = "focal length c must be > 0, got " + FormatNumber(p[K::kC]);
-    return false;
-  }
-  if (!(p[K::kP] > 0.0)) {
-    *error = "detector pitch p must be > 0, got " + FormatNumber(p[K::kP]);
-    return false;
-  }
-  if (p[K::kDt] == 0.0) {
-    *error = "line period dt must not be 0";
     return false;
   }
   return true;

@@ -672,26 +672,36 @@ bool PushbroomModel::InFront(const double* params, const Eigen::Vector3d& x) con
   return SolveScanTime(params, x, &t) == ScanTimeStatus::kOk;
 }
 
-bool PushbroomModel::CheckParams(const double* p, std::string* error) const {
-  for (int q = 0; q < K::kNumParams; ++q) {
+bool CheckLineSensorParams(const std::string& model, const std::vector<ParamInfo>& info,
+                           const double* p, int c, int pitch, int dt, std::string* error) {
+  for (size_t q = 0; q < info.size(); ++q) {
     if (!std::isfinite(p[q])) {
-      *error = "pushbroom parameter " + info_[q].name + " is not finite";
+      *error = model + " parameter " + info[q].name + " is not finite";
       return false;
     }
   }
-  if (!(p[K::kC] > 0.0)) {
-    *error = "focal length c must be > 0, got " + std::to_string(p[K::kC]);
+  const auto number = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (!(p[c] > 0.0)) {
+    *error = "focal length c must be > 0, got " + number(p[c]);
     return false;
   }
-  if (!(p[K::kP] > 0.0)) {
-    *error = "detector pitch p must be > 0, got " + std::to_string(p[K::kP]);
+  if (!(p[pitch] > 0.0)) {
+    *error = "detector pitch p must be > 0, got " + number(p[pitch]);
     return false;
   }
-  if (p[K::kDt] == 0.0) {
+  if (p[dt] == 0.0) {
     *error = "line period dt must not be 0";
     return false;
   }
   return true;
+}
+
+bool PushbroomModel::CheckParams(const double* p, std::string* error) const {
+  return CheckLineSensorParams(Kernel::kName, info_, p, K::kC, K::kP, K::kDt, error);
 }
 
 bool PushbroomModel::ImageToGround(const double* p, double line, double sample, double Z,

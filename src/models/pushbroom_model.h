@@ -107,6 +107,13 @@ enum class ScanTimeStatus {
 // One line for people, e.g. "no image line within 1e+06 lines of l_c sees the point".
 std::string ScanTimeMessage(ScanTimeStatus status);
 
+// The checks every linear-array model's parameters share: all `info.size()`
+// values finite ("<model> parameter <name> is not finite"), the focal
+// length p[c] > 0, the detector pitch p[pitch] > 0 and the line period
+// p[dt] ≠ 0; says which fails in *error.
+bool CheckLineSensorParams(const std::string& model, const std::vector<ParamInfo>& info,
+                           const double* p, int c, int pitch, int dt, std::string* error);
+
 // The scan time t* and its derivatives (the implicit-time terms).
 struct ScanTimeDerivatives {
   double t_star = 0.0;                                           // s
