@@ -254,16 +254,6 @@ class TableManager final : public ceres::EvaluationCallback {
   int refreshes() const { return refreshes_; }
 
  private:
-  // What the evaluation costs depend on: the camera, the models of the
-  // chain and whether U is fixed.
-  std::string ChainKind(int j) const {
-    const models::ImageChain& chain = block_->images[j].chain;
-    std::string kind = std::to_string(block_->images[j].camera) + " " + chain.F().model->name();
-    for (const auto& stage : chain.U()) kind += " U:" + stage.model->name();
-    for (const auto& stage : chain.G()) kind += " G:" + stage.model->name();
-    return kind + (u_fixed_[j] ? " fixed" : "");
-  }
-
   bool PointsLeftBox(int j) const {
     for (int p : observed_[j]) {
       if (!boxes_[j].Contains(block_->points[p].Xbar)) return true;
@@ -303,7 +293,7 @@ class TableManager final : public ceres::EvaluationCallback {
     options.u_fixed = u_fixed_[j];
     // An earlier image of the same kind (camera, models, shortcut) was timed:
     // its costs hold for this one.
-    const std::string kind = ChainKind(j);
+    const std::string kind = EvaluationKind(*block_, j, u_fixed_[j]);
     const auto like = timed_kind_.find(kind);
     if (like != timed_kind_.end() && chosen_[like->second]) {
       options.timed_like = &choices_[like->second];

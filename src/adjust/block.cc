@@ -36,6 +36,14 @@ int Block::FindCamera(const std::string& id) const {
   return -1;
 }
 
+std::string EvaluationKind(const Block& block, int j, bool u_fixed) {
+  const models::ImageChain& chain = block.images[j].chain;
+  std::string kind = std::to_string(block.images[j].camera) + " " + chain.F().model->name();
+  for (const auto& stage : chain.U()) kind += " U:" + stage.model->name();
+  for (const auto& stage : chain.G()) kind += " G:" + stage.model->name();
+  return kind + (u_fixed ? " fixed" : "");
+}
+
 double DefaultTolerance(const std::string& unit) {
   if (unit == "mm") return 1e-4;
   if (unit == "um") return 0.1;

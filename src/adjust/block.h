@@ -119,6 +119,11 @@ Eigen::Vector3d ObjectCentre(const Image& image);
 // The same for a position in x (a GNSS prior's value).
 Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x);
 
+// What the costs of evaluating image `j` depend on (its camera, the models
+// of its chain, whether the residual's U shortcut applies): images of one
+// kind share the table choice's timings (models/evaluation_choice.h).
+std::string EvaluationKind(const Block& block, int j, bool u_fixed);
+
 // The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.
 double DefaultTolerance(const std::string& unit);
 

@@ -1,6 +1,7 @@
 #include "adjust/segments.h"
 
 #include <algorithm>
+#include <map>
 
 #include "adjust/adjustment.h"
 
@@ -8,7 +9,8 @@ namespace uniat::adjust {
 namespace {
 
 ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options,
-                       const std::vector<std::vector<Eigen::Vector3d>>& observed, bool u_fixed) {
+                       const std::vector<std::vector<Eigen::Vector3d>>& observed, bool u_fixed,
+                       const models::EvaluationChoice* timed_like) {
   const Image& image = block.images[i];
   ImageSegments s;
   s.image_id = image.id;
@@ -22,6 +24,7 @@ ImageSegments Describe(const Block& block, int i, const SegmentsOptions& options
   choice_options.table = block.table_options;
   choice_options.table.tolerance = s.tolerance;
   choice_options.u_fixed = u_fixed;
+  choice_options.timed_like = timed_like;  // as Adjust: one timing per kind of image
   models::SegmentTable chosen, candidate;
   const std::vector<Eigen::Vector3d>& points = observed[i];
   if (!models::ChooseEvaluation(image.chain, s.box, points, static_cast<int>(points.size()),
@@ -80,9 +83,14 @@ bool DescribeSegments(const Block& block, const SegmentsOptions& options,
   std::string layout_error;
   UFixedPerImage(block, &u_fixed, &layout_error);
   out->clear();
+  std::map<std::string, size_t> timed;  // EvaluationKind -> the first of its kind in *out
   for (int i = 0; i < static_cast<int>(block.images.size()); ++i) {
     if (only >= 0 && i != only) continue;
-    out->push_back(Describe(block, i, options, observed, u_fixed[i]));
+    const std::string kind = EvaluationKind(block, i, u_fixed[i]);
+    const auto like = timed.find(kind);
+    out->push_back(Describe(block, i, options, observed, u_fixed[i],
+                            like == timed.end() ? nullptr : &(*out)[like->second].choice));
+    timed.emplace(kind, out->size() - 1);
     if (progress) progress(out->back());
   }
   return true;

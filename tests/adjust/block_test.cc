@@ -60,6 +60,24 @@ TEST_F(DemoBlock, FindAndToleranceFor) {
   EXPECT_EQ(copy.ToleranceFor(copy.images[0]), 1e-4);
 }
 
+// Images of one camera with the same models are of one kind (they share
+// the table choice's timings); another camera, another stage or the other U
+// shortcut make another kind.
+TEST_F(DemoBlock, EvaluationKindFollowsCameraModelsAndShortcut) {
+  Block b = block();
+  ASSERT_GE(b.images.size(), 2u);
+  EXPECT_EQ(EvaluationKind(b, 0, true), EvaluationKind(b, 1, true));
+  EXPECT_NE(EvaluationKind(b, 0, true), EvaluationKind(b, 0, false));
+  b.cameras.push_back(b.cameras[0]);
+  b.images[1].camera = static_cast<int>(b.cameras.size()) - 1;
+  EXPECT_NE(EvaluationKind(b, 0, true), EvaluationKind(b, 1, true));
+  b.images[1].camera = b.images[0].camera;
+  models::ImageChain& chain = b.images[1].chain;
+  chain = models::ImageChain({}, chain.F(), {});
+  ASSERT_FALSE(b.images[0].chain.G().empty()) << "the demo block's camera has Brown";
+  EXPECT_NE(EvaluationKind(b, 0, true), EvaluationKind(b, 1, true)) << "G dropped";
+}
+
 TEST_F(DemoBlock, FootprintContainsThePointsTheImageSees) {
   const Block& b = block();
   int total_seen = 0;
