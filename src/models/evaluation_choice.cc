@@ -114,7 +114,7 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
   if (options.mode == EvaluationMode::kAuto) {
     // The chain's cost first, both halves (value; value with the Jacobians
     // the residual needs): it bounds the table worth building. A segment
-    // costs ~3 chain evaluations per sample to build and ~11 per refresh;
+    // costs ~3 chain evaluations per sample to build and ~16 per refresh;
     // each table evaluation at least kLookupFloor_ns; a table of n segments
     // can pay only if
     //   2·kLookupFloor_ns + n·segment_cost / pairs < t_value + t_jacobian.
