@@ -10,6 +10,7 @@
 #include "models/generated_model.h"
 #include "models/rotation.h"
 #include "models/scalar.h"
+#include "models/scan_time_search.h"
 
 namespace uniat::models {
 namespace {
@@ -320,43 +321,14 @@ namespace {
 ScanTimeStatus SolveInBracket(const double* p, const AttitudeBase& base, const double* x,
                               double t_lo, double t_hi, double* t_star) {
   LineState<double> s;
-  ComputeLineState(p, base, x, t_lo, &s);
-  const double g_lo = s.d[0];
-  if (g_lo == 0.0) return FinishScanTime(s, t_lo, t_star);
-  ComputeLineState(p, base, x, t_hi, &s);
-  const double g_hi = s.d[0];
-  if (g_hi == 0.0) return FinishScanTime(s, t_hi, t_star);
-  if (!(std::isfinite(g_lo) && std::isfinite(g_hi)) || (g_lo < 0.0) == (g_hi < 0.0)) {
-    return ScanTimeStatus::kNoRoot;
-  }
-  // Orient so that g(lo) < 0 < g(hi).
-  double lo = t_lo, hi = t_hi;
-  if (g_lo > 0.0) std::swap(lo, hi);
-  double t = 0.5 * (lo + hi);
-  for (int iter = 0; iter < 200; ++iter) {
-    ComputeLineState(p, base, x, t, &s);
-    const double g = s.d[0];
-    if (g == 0.0) return FinishScanTime(s, t, t_star);
-    if (g < 0.0) {
-      lo = t;
-    } else {
-      hi = t;
-    }
-    double t_next = (s.d0_t != 0.0) ? t - g / s.d0_t : lo;
-    const bool newton = (t_next > std::min(lo, hi)) && (t_next < std::max(lo, hi));
-    if (!newton) t_next = 0.5 * (lo + hi);
-    const double step = t - t_next;
-    t = t_next;
-    // A Newton step converges as in Solve; bisection only when the bracket
-    // has shrunk to rounding.
-    const double width = std::abs(hi - lo);
-    if ((newton && std::abs(step) <= StepTolerance(p, t)) ||
-        width <= 4e-16 * (std::abs(lo) + std::abs(hi)) + 1e-300) {
-      ComputeLineState(p, base, x, t, &s);
-      return FinishScanTime(s, t, t_star);
-    }
-  }
-  return ScanTimeStatus::kNoRoot;
+  return SearchScanTimeInBracket(
+      t_lo, t_hi,
+      [&](double t) {
+        ComputeLineState(p, base, x, t, &s);
+        return ScanTimeValue{s.d[0], s.d0_t};
+      },
+      [&](double t) { return FinishScanTime(s, t, t_star); },
+      [&](double t) { return StepTolerance(p, t); });
 }
 
 ScanTimeStatus Solve(const double* p, const AttitudeBase& base, const double* x,
