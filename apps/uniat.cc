@@ -8,6 +8,8 @@
 //   uniat segments PROJECT [--image=ID] [--evaluation=...] [--json=FILE]
 
 #include <chrono>
+#include <functional>
+#include <stdexcept>
 #include <cstdio>
 #include <cstdlib>
 #include <iomanip>
@@ -32,6 +34,7 @@
 #include "io/bal.h"
 #include "io/colmap.h"
 #include "io/model_data.h"
+#include "io/output_set.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
@@ -102,6 +105,36 @@ int Fail(const std::string& message) {
   return EXIT_FAILURE;
 }
 
+// compare: at most this many grid points per image axis (per height level);
+// the work grows with its square (--grid=1000 took 297 s on the demo).
+constexpr int kMaxGrid = 201;
+
+// What a command read: the file or folder named on the command line and every
+// file the reader opened. No output may be, contain or lie inside one.
+std::vector<std::string> InputsOf(const std::string& input, const uniat::io::Project& project) {
+  std::vector<std::string> inputs = project.input_files;
+  inputs.push_back(input);
+  return inputs;
+}
+
+// Writes one output set (output_set.h) into `target` through write(folder):
+// the old set stays until the new one is complete. Throws on failure.
+void WriteOutputSet(const std::string& target, const std::vector<std::string>& inputs,
+                    const std::function<void(const std::string&)>& write) {
+  uniat::io::OutputSet set;
+  std::string error;
+  if (!set.Begin(target, inputs, &error)) throw std::runtime_error(error);
+  write(set.staging());
+  if (!set.Commit(&error)) throw std::runtime_error(error);
+}
+
+// A single-file output (--json, a BAL file): refused where it would overwrite
+// or lie inside an input; the file itself is written atomically.
+void CheckSingleOutput(const std::string& output, const std::vector<std::string>& inputs) {
+  std::string error;
+  if (!uniat::io::CheckOutputPath(output, inputs, &error)) throw std::runtime_error(error);
+}
+
 int RunProject(const std::string& project_path) {
   if (FLAGS_image.empty()) return Fail("project: --image=ID is required");
   if (FLAGS_points.empty()) return Fail("project: --points=FILE is required");
@@ -161,8 +194,12 @@ int RunProject(const std::string& project_path) {
 }
 
 int RunCompare(const std::string& project_path) {
-  if (FLAGS_grid < 2) return Fail("compare: --grid must be >= 2");
+  if (FLAGS_grid < 2 || FLAGS_grid > kMaxGrid) {
+    return Fail("compare: --grid must be >= 2 and <= " + std::to_string(kMaxGrid) + ", not " +
+                std::to_string(FLAGS_grid));
+  }
   const uniat::io::Project project = uniat::io::ReadProject(project_path);
+  if (!FLAGS_json.empty()) CheckSingleOutput(FLAGS_json, InputsOf(project_path, project));
   uniat::adjust::CompareOptions options;
   options.grid_per_axis = FLAGS_grid;
   std::cout << "| image | segments | points | grid | max diff | rms diff | tolerance | unit | |\n"
@@ -230,6 +267,7 @@ std::string Vector3Text(const Eigen::Vector3d& v) {
 
 int RunSegments(const std::string& project_path) {
   uniat::io::Project project = uniat::io::ReadProject(project_path);
+  if (!FLAGS_json.empty()) CheckSingleOutput(FLAGS_json, InputsOf(project_path, project));
   std::string bad_mode;
   if (!ApplyEvaluationFlag(&project.block, &bad_mode)) return Fail(bad_mode);
   uniat::adjust::SegmentsOptions options;
@@ -316,16 +354,25 @@ uniat::io::Project ReadInput(const std::string& path) {
 
 int RunConvert(const std::string& input) {
   if (FLAGS_out.empty()) return Fail("convert: --out is required (a folder for project, a file for bal)");
+  if (FLAGS_output_format != "bal" && FLAGS_output_format != "colmap" &&
+      FLAGS_output_format != "project") {
+    return Fail("convert: --output_format must be project, bal or colmap");
+  }
+  CheckSingleOutput(FLAGS_out, {input});  // before the reader's warnings
   const uniat::io::Project project = ReadInput(input);
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
+  const std::vector<std::string> inputs = InputsOf(input, project);
   if (FLAGS_output_format == "bal") {
+    CheckSingleOutput(FLAGS_out, inputs);
     uniat::io::WriteBal(FLAGS_out, project.block);
   } else if (FLAGS_output_format == "colmap") {
-    uniat::io::WriteColmap(FLAGS_out, project.block);
-  } else if (FLAGS_output_format == "project") {
-    uniat::io::WriteProject(FLAGS_out, project.block, "converted from " + input);
+    WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
+      uniat::io::WriteColmap(dir, project.block);
+    });
   } else {
-    return Fail("convert: --output_format must be project, bal or colmap");
+    WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
+      uniat::io::WriteProject(dir, project.block, "converted from " + input);
+    });
   }
   std::cout << "wrote " << FLAGS_out << "\n";
   return EXIT_SUCCESS;
@@ -333,6 +380,9 @@ int RunConvert(const std::string& input) {
 
 int RunAdjust(const std::string& project_path) {
   if (FLAGS_out.empty()) return Fail("adjust: --out=DIR is required");
+  if (std::string error; !uniat::io::CheckOutputPath(FLAGS_out, {project_path}, &error)) {
+    return Fail("adjust: " + error);
+  }
   uniat::io::Project project = ReadInput(project_path);
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
   uniat::adjust::AdjustOptions options = project.adjust_options;
@@ -352,14 +402,22 @@ int RunAdjust(const std::string& project_path) {
   std::string error;
   if (!ApplyEvaluationFlag(&project.block, &error)) return Fail("adjust: " + error);
   if (!options.Check(&error)) return Fail("adjust: " + error);
+  // The output set is staged before the solve: a refused --out costs nothing,
+  // and a failed solve leaves the old set as it was.
+  uniat::io::OutputSet output;
+  if (!output.Begin(FLAGS_out, InputsOf(project_path, project), &error)) {
+    return Fail("adjust: " + error);
+  }
   std::cout << "uniat adjust: " << project.block.images.size() << " images, "
             << project.block.points.size() << " points, " << project.block.observations.size()
             << " observations; " << uniat::adjust::ToString(options.residual) << " residual"
             << std::endl;
   uniat::adjust::AdjustResult result;
   if (!uniat::adjust::Adjust(options, &project.block, &result, &error)) return Fail(error);
+  for (const std::string& w : result.warnings) std::cerr << "uniat: warning: " << w << "\n";
   const std::vector<std::string> written =
-      uniat::io::WriteAdjustmentOutputs(FLAGS_out, project, options, result);
+      uniat::io::WriteAdjustmentOutputs(output.staging(), project, options, result);
+  if (!output.Commit(&error)) return Fail("adjust: " + error);
   std::cout << "\n" << result.summary.BriefReport() << "\n"
             << "sigma0 " << std::setprecision(4) << result.sigma0 << ", redundancy "
             << result.redundancy << ", RMS image residual " << result.rms_image_residual << " "
@@ -380,6 +438,7 @@ constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylin
 
 int RunSimulate(const std::string& kind) {
   if (FLAGS_out.empty()) return Fail("simulate: --out=DIR is required");
+  if (FLAGS_seed < 0) return Fail("simulate: --seed must be >= 0, not " + std::to_string(FLAGS_seed));
   uniat::adjust::SimulatedBlock sim;
   const uint32_t seed = static_cast<uint32_t>(FLAGS_seed);
   if (kind == "frame-block") {
@@ -411,8 +470,10 @@ int RunSimulate(const std::string& kind) {
     uniat::adjust::RpcPairOptions options;
     if (IsSet("seed")) options.pushbroom.seed = seed;
     const uniat::adjust::SimulatedRpcPair pair = uniat::adjust::SimulateRpcPair(options);
-    uniat::io::WriteRpcProject(FLAGS_out, pair.sim.block, pair.sim.description);
-    uniat::io::WriteTruth(FLAGS_out, pair.sim.truth);
+    WriteOutputSet(FLAGS_out, {}, [&](const std::string& dir) {
+      uniat::io::WriteRpcProject(dir, pair.sim.block, pair.sim.description);
+      uniat::io::WriteTruth(dir, pair.sim.truth);
+    });
     std::cout << pair.sim.description << ": " << pair.sim.block.images.size() << " images, "
               << pair.sim.block.points.size() << " points, " << pair.sim.block.observations.size()
               << " observations; RPC fit error " << pair.fits[0].max_error_px << ", "
@@ -422,8 +483,10 @@ int RunSimulate(const std::string& kind) {
   } else {
     return Fail("simulate: unknown block '" + kind + "' (" + kSimulateKinds + ")");
   }
-  uniat::io::WriteProject(FLAGS_out, sim.block, sim.description);
-  uniat::io::WriteTruth(FLAGS_out, sim.truth);
+  WriteOutputSet(FLAGS_out, {}, [&](const std::string& dir) {
+    uniat::io::WriteProject(dir, sim.block, sim.description);
+    uniat::io::WriteTruth(dir, sim.truth);
+  });
   std::cout << sim.description << ": " << sim.block.images.size() << " images, "
             << sim.block.points.size() << " points, " << sim.block.observations.size()
             << " observations -> " << FLAGS_out << "/project.json\n";

@@ -35,6 +35,7 @@ add_library(uniat_adjust
   adjust/segments.cc
   adjust/parameter_space.cc
   adjust/adjustment.cc
+  adjust/plausibility.cc
   adjust/simulate.cc
   adjust/simulate_object_systems.cc
   adjust/simulate_satellite.cc
@@ -48,6 +49,7 @@ target_link_libraries(uniat_adjust PUBLIC uniat_models Ceres::ceres)
 
 add_library(uniat_io
   io/atomic_file.cc
+  io/output_set.cc
   io/json_document.cc
   io/text_table.cc
   io/project.cc

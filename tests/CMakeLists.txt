@@ -52,7 +52,7 @@ uniat_add_test(models rpc_model_test)
 # --- io
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
 # through UNIAT_SOURCE_DIR (io_test_util.h).
-foreach(name text_table_test json_document_test project_test atomic_file_test
+foreach(name text_table_test json_document_test project_test atomic_file_test output_set_test
              bal_test report_test project_writer_test project_adjustment_test colmap_test
              model_data_test)
   uniat_add_test(io ${name})
@@ -78,7 +78,7 @@ target_compile_definitions(io_dg_metadata_test PRIVATE
 # uniat_io reads the demo block the adjust tests run on.
 foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
              parameter_space_test simulate_test simulate_object_systems_test
-             simulate_satellite_test simulate_rpc_test)
+             simulate_satellite_test simulate_rpc_test plausibility_test)
   uniat_add_test(adjust ${name} uniat_io)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -458,6 +458,8 @@ uniat_cli_files_test(adjust_image_without_observations
          "STDERR_REGEX_1=^uniat: [^\n]*/bad_image_without_observations/(project\\.json|images\\.txt):[0-9]+: image '999' has no observations\n$"
   ARGS adjust "${UNIAT_CLI_OUT}/bad_image_without_observations/project.json"
        "--out=${UNIAT_CLI_OUT}/keep_image_without_observations")
+
+include(cli/nothing_lost.cmake)
 
 # --- plugins (docs/PLUGINS.md): test libraries, the fisheye block, the walkthrough
 add_subdirectory(plugins)

@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "adjust/plausibility.h"
 #include "adjust/universal_residual.h"
 #include "models/rotation.h"
 
@@ -75,16 +76,25 @@ bool AdjustOptions::Check(std::string* error) const {
     *error = "unknown sparse linear algebra library '" + sparse_linear_algebra_library + "'";
     return false;
   }
-  if (num_iterations < 0) {
-    *error = "num_iterations must be >= 0";
+  // Bounds a user can mean: beyond them a run is a typo or a hang.
+  if (num_iterations < 0 || num_iterations > kMaxIterations) {
+    *error = "num_iterations must be in [0, " + std::to_string(kMaxIterations) + "], not " +
+             std::to_string(num_iterations);
     return false;
   }
-  if (num_threads < 0) {
-    *error = "num_threads must be >= 0 (0: all cores)";
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (0: all cores), not " +
+             std::to_string(num_threads);
     return false;
   }
-  if (!(loss_scale > 0.0) || !(flag_threshold > 0.0)) {
-    *error = "the robust loss scale and the flag threshold must be > 0";
+  auto positive = [](double v, double max) { return std::isfinite(v) && v > 0.0 && v <= max; };
+  if (!positive(loss_scale, 1e6) || !positive(flag_threshold, 1e6)) {
+    *error = "the robust loss scale and the flag threshold must be finite, > 0 and <= 1e6";
+    return false;
+  }
+  if (!positive(function_tolerance, 1.0) || !positive(parameter_tolerance, 1.0) ||
+      !positive(gradient_tolerance, 1.0)) {
+    *error = "the solver tolerances must be finite, > 0 and <= 1";
     return false;
   }
   return true;
@@ -532,6 +542,46 @@ Eigen::Vector3d RotationSigma(const ParameterBlock& pb, int run, const Eigen::Ma
   return cov.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
+// σ 0 for the projection centres and rotations the project fixes (known);
+// the others stay as they are.
+void SetFixedSigmasToZero(const Block& block, const ParameterSpace& space, AdjustResult* result) {
+  for (int j = 0; j < static_cast<int>(block.images.size()); ++j) {
+    const models::ImageChain& chain = block.images[j].chain;
+    const ColumnMap& map = space.columns(j);
+    bool centre_free = false, has_centre = false;
+    for (const auto& [p, d_eye] : PositionParams(chain)) {
+      has_centre = true;
+      const int b = map.block[chain.F_offset() + p];
+      centre_free = centre_free || (b >= 0 && space.blocks()[b].free[map.index[chain.F_offset() + p]]);
+    }
+    if (has_centre && !centre_free) result->image_position_sigma[j].setZero();
+    int b = -1, offset = -1;
+    if (RotationOf(block, space, j, &b, &offset) && space.blocks()[b].tangent_index[offset] < 0) {
+      result->image_rotation_sigma[j].setZero();
+    }
+  }
+}
+
+// A solve whose cost went non-finite, or whose evaluation failed, has no
+// result: *error names what went non-finite first.
+bool SolveStayedFinite(const Block& block, const ceres::Solver::Summary& summary,
+                       std::string* error) {
+  const bool evaluation_failed =
+      summary.termination_type == ceres::FAILURE &&
+      summary.message.find("evaluation failed") != std::string::npos;
+  if (std::isfinite(summary.initial_cost) && std::isfinite(summary.final_cost) &&
+      !evaluation_failed) {
+    return true;
+  }
+  const std::string what = FirstNonFinite(block);
+  *error = "the solve went non-finite (initial cost " + std::to_string(summary.initial_cost) +
+           ", final cost " + std::to_string(summary.final_cost) + "; " + summary.message + ")" +
+           (what.empty() ? std::string("; every parameter and residual is finite at its last state")
+                         : "; first non-finite: " + what) +
+           "; no output written";
+  return false;
+}
+
 }  // namespace
 
 bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, std::string* error) {
@@ -555,6 +605,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     }
     ++views[o.point];
   }
+  if (!CheckStartValues(*block, &result->warnings, error)) return false;
   std::vector<bool> determined(num_points, false);
   for (int i = 0; i < num_points; ++i) {
     determined[i] = views[i] >= 2 || (views[i] >= 1 && block->points[i].kind == PointKind::kControl);
@@ -773,6 +824,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   ceres::Solve(solver, &problem, &result->summary);
   result->seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!SolveStayedFinite(*block, result->summary, error)) return false;
   // The state at the solution (Ceres' last evaluation may have been a
   // rejected trial point): parameters, chains and tables.
   tables.PrepareForEvaluation(/*evaluate_jacobians=*/false, /*new_evaluation_point=*/true);
@@ -891,10 +943,13 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     result->evaluation.push_back(universal ? tables.choice(j) : models::EvaluationChoice{});
   }
 
-  // Precision.
-  result->point_sigma.assign(num_points, Eigen::Vector3d::Zero());
-  result->image_position_sigma.assign(num_images, Eigen::Vector3d::Zero());
-  result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Zero());
+  // Precision. Never 0 for an undetermined unknown: NaN until the covariance
+  // gives it; fixed ones are known (0).
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  result->point_sigma.assign(num_points, Eigen::Vector3d::Constant(unknown));
+  result->image_position_sigma.assign(num_images, Eigen::Vector3d::Constant(unknown));
+  result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Constant(unknown));
+  SetFixedSigmasToZero(*block, space, result);
   // image_params: where each entry sits (block, index), for its σ below.
   std::vector<std::pair<const ParameterBlock*, size_t>> image_param_at;
   for (ParameterBlock& pb : space.blocks()) {
@@ -908,11 +963,12 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
         }
         if (centre) continue;
         result->image_params.push_back(
-            {block->images[pb.owner].id, pb.param_names[i], pb.values[i], 0.0, true});
+            {block->images[pb.owner].id, pb.param_names[i], pb.values[i], unknown, true});
         image_param_at.push_back({&pb, i});
         continue;
       }
-      result->camera_params.push_back({pb.name, pb.param_names[i], pb.values[i], 0.0, pb.free[i]});
+      result->camera_params.push_back(
+          {pb.name, pb.param_names[i], pb.values[i], pb.free[i] ? unknown : 0.0, pb.free[i]});
     }
   }
   if (options.compute_covariance && result->IsSolutionUsable()) {

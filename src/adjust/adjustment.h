@@ -42,6 +42,8 @@ std::string ToString(ResidualKind kind);
 std::string ToString(LossKind kind);
 
 struct AdjustOptions {
+  static constexpr int kMaxIterations = 100000;
+  static constexpr int kMaxThreads = 1024;
   ResidualKind residual = ResidualKind::kUniversal;
   // Named as Ceres' bundle_adjuster names them (lower case).
   std::string linear_solver = "sparse_schur";  // dense_schur, iterative_schur, ...
@@ -134,6 +136,8 @@ struct AdjustResult {
   std::vector<models::EvaluationChoice> evaluation;
   int table_builds = 0;     // tables built (sampled and verified)
   int table_refreshes = 0;  // exact one-segment tables whose coefficients were updated
+  // Doubts about the start values (plausibility.h), one line each.
+  std::vector<std::string> warnings;
   double seconds = 0.0;  // wall time of the solve
 
   bool IsSolutionUsable() const { return summary.IsSolutionUsable(); }

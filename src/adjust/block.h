@@ -92,6 +92,8 @@ struct Block {
   std::vector<Image> images;
   std::vector<ObjectPoint> points;
   std::vector<Observation> observations;
+  // The file Observation::line refers to (for messages; empty if none).
+  std::string observation_file;
   std::vector<ParamPrior> param_priors;
   std::vector<AttitudePrior> attitude_priors;
   // Freedom of the object-system (U) parameters, one per U stage.

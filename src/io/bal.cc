@@ -89,6 +89,7 @@ Project ReadBal(const std::string& path) {
   project.angle_unit = AngleUnit::kRad;
   project.input_files.push_back(path);
   adjust::Block& block = project.block;
+  block.observation_file = path;
   block.observations.reserve(num_observations);
   for (int k = 0; k < num_observations; ++k) {
     adjust::Observation o;

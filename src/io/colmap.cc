@@ -485,6 +485,7 @@ Project ReadColmap(const std::string& folder, std::vector<std::string>* image_na
   Project project;
   project.path = folder;
   project.input_files = {cameras_path, images_path, points_path};
+  project.block.observation_file = images_path;
   std::vector<ColmapCamera> cameras = ReadCameras(cameras_path);
   const std::vector<ColmapImage> images = ReadImages(images_path, cameras, &project.warnings);
   const std::vector<ColmapPoint> points = ReadPoints(points_path);

@@ -843,6 +843,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
 
   if (const std::string file = table_path("observations"); !file.empty()) {
     std::set<std::pair<int, int>> seen;
+    block.observation_file = file;
     for (const TableRow& row : ReadTable(file)) {
       if (row.fields.size() != 4 && row.fields.size() != 6) {
         throw ReadError(file, row.line, "expected 'image point x y [sigma_x sigma_y]'");

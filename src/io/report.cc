@@ -16,6 +16,13 @@
 namespace uniat::io {
 namespace {
 
+// The reader's warnings, then the adjustment's (start-value plausibility).
+std::vector<std::string> AllWarnings(const Project& project, const adjust::AdjustResult& r) {
+  std::vector<std::string> all = project.warnings;
+  all.insert(all.end(), r.warnings.begin(), r.warnings.end());
+  return all;
+}
+
 // "table (exact)", "table, 12 segments", "direct" or "rigorous".
 std::string EvaluationText(const adjust::AdjustResult& r, size_t j) {
   if (j >= r.evaluation.size() || (r.segments[j] == 0 && r.evaluation[j].reason.empty())) {
@@ -226,7 +233,7 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"residual", adjust::ToString(r.residual)},
       {"robustify", adjust::ToString(r.loss)},
       {"datum", r.datum},
-      {"warnings", project.warnings},
+      {"warnings", AllWarnings(project, r)},
       {"rpc_validity_warnings", validity},
       {"rpc_bias", RpcBiasJson(block)},
       {"sigma0", r.sigma0},
@@ -317,9 +324,9 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
          << "absorb.\n\n";
     }
   }
-  if (!project.warnings.empty()) {
-    md << "## Warnings from reading the input\n\n";
-    for (const std::string& w : project.warnings) md << "- " << w << "\n";
+  if (!project.warnings.empty() || !r.warnings.empty()) {
+    md << "## Warnings from reading the input and checking the start values\n\n";
+    for (const std::string& w : AllWarnings(project, r)) md << "- " << w << "\n";
     md << "\n";
   }
 

@@ -7,12 +7,19 @@
 #   COPY_FROM, COPY_TO  COPY_TO is removed and made a copy of folder COPY_FROM
 #   EDIT_FILE, EDIT_LINE, EDIT_TEXT
 #                       line EDIT_LINE (1-based) of EDIT_FILE becomes EDIT_TEXT
+#   REPLACE_FILE, REPLACE_FROM, REPLACE_TO
+#                       every REPLACE_FROM in REPLACE_FILE becomes REPLACE_TO
+#                       (plain text: safe for JSON and for lines holding ';',
+#                       which EDIT_LINE's CMake lists split)
 #   APPEND_FILE, APPEND_TEXT
 #                       APPEND_TEXT and a newline appended to APPEND_FILE
 #   REMOVE_DIR          a folder removed (an earlier run's output)
 #   KEEP_DIR            made afresh holding marker.txt; afterwards it must hold
 #                       exactly that file with the same content (a failed run
 #                       leaves an existing output folder as it was)
+#   UNCHANGED_DIRS      '|'-separated folders whose every file (names and
+#                       SHA-256 of the contents) must be the same afterwards:
+#                       the inputs, and an earlier output set a run must keep
 # Then every check of run_cli.cmake (EXPECT_EXIT, STDOUT_REGEX_<n>, ...).
 # After the run:
 #   FILES_EXIST         '|'-separated paths that must exist
@@ -35,6 +42,15 @@ if(DEFINED EDIT_FILE)
   string(REPLACE ";" "\n" text "${lines}")
   file(WRITE "${EDIT_FILE}" "${text}\n")
 endif()
+if(DEFINED REPLACE_FILE)
+  file(READ "${REPLACE_FILE}" text)
+  string(FIND "${text}" "${REPLACE_FROM}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "run_cli_files: '${REPLACE_FROM}' is not in ${REPLACE_FILE}")
+  endif()
+  string(REPLACE "${REPLACE_FROM}" "${REPLACE_TO}" text "${text}")
+  file(WRITE "${REPLACE_FILE}" "${text}")
+endif()
 if(DEFINED APPEND_FILE)
   file(APPEND "${APPEND_FILE}" "${APPEND_TEXT}\n")
 endif()
@@ -46,6 +62,24 @@ if(DEFINED KEEP_DIR)
   file(REMOVE_RECURSE "${KEEP_DIR}")
   file(MAKE_DIRECTORY "${KEEP_DIR}")
   file(WRITE "${KEEP_DIR}/marker.txt" "${marker}")
+endif()
+
+# "name=sha256;..." of every file under each UNCHANGED_DIRS folder.
+function(uniat_dir_digest dirs out)
+  set(digest "")
+  string(REPLACE "|" ";" dir_list "${dirs}")
+  foreach(dir IN LISTS dir_list)
+    file(GLOB_RECURSE files LIST_DIRECTORIES false RELATIVE "${dir}" "${dir}/*" "${dir}/.*")
+    list(SORT files)
+    foreach(f IN LISTS files)
+      file(SHA256 "${dir}/${f}" h)
+      list(APPEND digest "${dir}/${f}=${h}")
+    endforeach()
+  endforeach()
+  set(${out} "${digest}" PARENT_SCOPE)
+endfunction()
+if(DEFINED UNCHANGED_DIRS)
+  uniat_dir_digest("${UNCHANGED_DIRS}" digest_before)
 endif()
 
 include("${CMAKE_CURRENT_LIST_DIR}/run_cli.cmake")  # runs the command; stops on its failures
@@ -78,6 +112,12 @@ if(DEFINED KEEP_DIR)
     if(NOT content STREQUAL marker)
       string(APPEND file_failures "  ${KEEP_DIR}/marker.txt was changed\n")
     endif()
+  endif()
+endif()
+if(DEFINED UNCHANGED_DIRS)
+  uniat_dir_digest("${UNCHANGED_DIRS}" digest_after)
+  if(NOT digest_after STREQUAL digest_before)
+    string(APPEND file_failures "  files changed under ${UNCHANGED_DIRS}:\n    before: ${digest_before}\n    after:  ${digest_after}\n")
   endif()
 endif()
 if(file_failures)
