@@ -1,6 +1,7 @@
 #include "io/output_set.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>  // renameat2 (glibc >= 2.28)
 #include <unistd.h>
 
@@ -93,6 +94,25 @@ bool SwapIn(const fs::path& staging, const fs::path& target, fs::path* old, std:
   return true;
 }
 
+// Staging and side folders of runs of `target` that were killed (their
+// process is gone): PARENT/.NAME.uniat-new-PID and .NAME.uniat-old-PID.
+void RemoveStaleStaging(const fs::path& target) {
+  std::error_code ec;
+  const std::string prefix = "." + target.filename().string() + ".uniat-";
+  for (const auto& entry : fs::directory_iterator(target.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    if (rest.rfind("new-", 0) != 0 && rest.rfind("old-", 0) != 0) continue;
+    const std::string pid_text = rest.substr(4);
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::stol(pid_text);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      fs::remove_all(entry.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
 bool CheckOutputPath(const std::string& output, const std::vector<std::string>& inputs,
@@ -155,6 +175,7 @@ bool OutputSet::Begin(const std::string& target, const std::vector<std::string>&
     }
   }
   fs::create_directories(t.parent_path(), ec);
+  RemoveStaleStaging(t);
   const fs::path staging =
       t.parent_path() / ("." + t.filename().string() + ".uniat-new-" + std::to_string(::getpid()));
   fs::remove_all(staging, ec);

@@ -16,7 +16,9 @@
 //      renames with the old set kept until the new one is in place); the old
 //      set is then removed.
 //   Without Commit (an exception, a failed write) the destructor removes the
-//   staging folder, and the target is untouched.
+//   staging folder, and the target is untouched. A run killed outright
+//   leaves its staging folder; the next Begin for the same target removes
+//   those whose process is gone.
 //
 // A single-file output (BAL, --json) needs only CheckOutputPath: the file is
 // written atomically by WriteFileAtomically.

@@ -451,3 +451,34 @@ TEST(UFixedPerImage, FollowsTheObjectSystemsFreedomAndViewpoint) {
 
 }  // namespace
 }  // namespace uniat::adjust
+
+namespace uniat::adjust {
+namespace {
+
+// Never σ = 0 for an unknown the adjustment did not determine: without the
+// covariance every free unknown's σ is NaN (reported as nan / null), and the
+// camera parameters the project fixes keep σ = 0 (known).
+TEST(Adjust, SigmaIsNaNNotZeroWhereThePrecisionIsNotDetermined) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(5));
+  AdjustOptions options = Quiet();
+  options.compute_covariance = false;
+  AdjustResult result;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &result, &error)) << error;
+  for (const Eigen::Vector3d& s : result.point_sigma) EXPECT_TRUE(s.array().isNaN().all()) << s;
+  for (const Eigen::Vector3d& s : result.image_position_sigma) EXPECT_TRUE(s.array().isNaN().all()) << s;
+  for (const Eigen::Vector3d& s : result.image_rotation_sigma) EXPECT_TRUE(s.array().isNaN().all()) << s;
+  int fixed = 0;
+  for (const ParamEstimate& e : result.camera_params) {
+    if (e.free) {
+      EXPECT_TRUE(std::isnan(e.sigma)) << e.block << " " << e.name;
+    } else {
+      EXPECT_EQ(e.sigma, 0.0) << e.block << " " << e.name;
+      ++fixed;
+    }
+  }
+  EXPECT_GT(fixed, 0);
+}
+
+}  // namespace
+}  // namespace uniat::adjust

@@ -106,6 +106,21 @@ TEST(OutputSet, RefusesAFolderItCannotCarryOverAndAFileTarget) {
   EXPECT_EQ(CountStartingWith(tmp.path(), ".out.uniat-"), 0);
 }
 
+TEST(OutputSet, AKilledRunsStagingIsRemovedByTheNextRunAndTheOldSetKept) {
+  ScopedTempDir tmp;
+  const std::string target = tmp.path() + "/out";
+  WriteSet(target, "one\n");
+  // What kill -9 between writing and Commit leaves: a staging folder of a
+  // process that is gone (pid 2^22 + 1 is above Linux's pid_max default).
+  const std::string stale = tmp.path() + "/.out.uniat-new-4194305";
+  fs::create_directories(stale);
+  WriteTextFile(stale + "/report.md", "half\n");
+  EXPECT_EQ(ReadTextFile(target + "/report.md"), "one\n");
+  WriteSet(target, "two\n");
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_EQ(ReadTextFile(target + "/report.md"), "two\n");
+}
+
 TEST(CheckOutputPath, RefusesAnInputItselfAHardLinkASymlinkAndTheFoldersAroundInputs) {
   ScopedTempDir tmp;
   const std::string project = tmp.path() + "/p/project.json";
