@@ -23,10 +23,10 @@
 #include <benchmark/benchmark.h>
 
 #include "adjust/adjustment.h"
-#include "adjust/simulate.h"
-#include "adjust/simulate_object_systems.h"
-#include "models/curvature_refraction_transform.h"
-#include "models/evaluation_choice.h"
+#include "sim/simulate.h"
+#include "sim/simulate_object_systems.h"
+#include "models/transforms/curvature_refraction_transform.h"
+#include "universal/evaluation_choice.h"
 
 namespace uniat {
 namespace {

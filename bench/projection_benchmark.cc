@@ -61,15 +61,15 @@
 
 #include "adjust/rigorous_frame_residual.h"
 #include "adjust/universal_residual.h"
-#include "models/brown_correction.h"
-#include "models/chain.h"
-#include "models/frame_model.h"
-#include "models/helmert_transform.h"
+#include "models/corrections/brown_correction.h"
+#include "universal/chain.h"
+#include "models/taking/frame_model.h"
+#include "models/transforms/helmert_transform.h"
 #include "models/model.h"
 #include "models/registry.h"
 #include "models/rotation.h"
-#include "models/segment_table.h"
-#include "models/taylor_form.h"
+#include "universal/segment_table.h"
+#include "universal/taylor_form.h"
 
 namespace {
 

@@ -18,7 +18,7 @@
 // table (x' from the form, the parameter Jacobian at the tabulated scan time:
 // no Newton), through the model directly (Newton, analytic derivatives) and
 // through the rigorous residual (Jets through Newton). And the adjustment of
-// the pushbroom pair (adjust/simulate_satellite.h) end to end, universal vs
+// the pushbroom pair (sim/simulate_satellite.h) end to end, universal vs
 // rigorous residual, as shipped (300 tie points) and with 3000 tie points.
 // A Markdown summary follows the runs.
 
@@ -37,13 +37,13 @@
 #include <nlohmann/json.hpp>
 
 #include "adjust/adjustment.h"
-#include "adjust/simulate_satellite.h"
+#include "sim/simulate_satellite.h"
 #include "adjust/universal_residual.h"
 #include "io/rpc_file.h"
-#include "models/chain.h"
-#include "models/pushbroom_model.h"
+#include "universal/chain.h"
+#include "models/taking/line_scanner/pushbroom_model.h"
 #include "models/registry.h"
-#include "models/segment_table.h"
+#include "universal/segment_table.h"
 
 namespace uniat {
 namespace {

@@ -1,7 +1,7 @@
 # Installation and the CMake package for out-of-tree plugins (docs/PLUGINS.md):
 #
 #   <prefix>/bin/uniat                         the program (exports its symbols)
-#   <prefix>/include/uniat/models/*.h          the model interfaces: a plugin
+#   <prefix>/include/uniat/models/**.h         the model interfaces: a plugin
 #                                              writes #include "models/generated_model.h"
 #   <prefix>/lib/cmake/uniat/uniatConfig.cmake find_package(uniat) -> uniat::plugin_sdk
 #
@@ -30,8 +30,10 @@ target_compile_features(uniat_plugin_sdk INTERFACE cxx_std_17)
 target_link_libraries(uniat_plugin_sdk INTERFACE Ceres::ceres)
 
 install(TARGETS uniat RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
-file(GLOB _uniat_model_headers "${PROJECT_SOURCE_DIR}/src/models/*.h")
-install(FILES ${_uniat_model_headers} DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/uniat/models")
+# The interfaces and every built-in model (transforms/, taking/, corrections/),
+# so that a plugin may build on one.
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/src/models/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/uniat/models"
+        FILES_MATCHING PATTERN "*.h")
 install(TARGETS uniat_plugin_sdk EXPORT uniatTargets)
 
 set(_uniat_cmake_dir "${CMAKE_INSTALL_LIBDIR}/cmake/uniat")

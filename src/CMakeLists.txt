@@ -1,33 +1,43 @@
-# One library per layer: models <- adjust <- io <- apps.
+# One library per layer, as the paper draws it (README "Layout"):
+#   models (U, F, G behind one interface) <- universal (chain, Taylor form,
+#   segment tables) <- adjust (the block adjustment) <- io <- apps;
+#   sim (synthetic blocks) beside io, on adjust.
 
 add_library(uniat_models
   models/model.cc
   models/rotation.cc
-  models/frame_model.cc
-  models/pushbroom_model.cc
-  models/pushbroom_ephemeris_model.cc
-  models/circular_orbit_pushbroom_model.cc
-  models/polynomial_model.cc
-  models/identity_transform.cc
-  models/helmert_transform.cc
-  models/curvature_refraction_transform.cc
-  models/map_projection_transform.cc
-  models/two_media_transform.cc
-  models/cylinder_transform.cc
-  models/affine_correction.cc
-  models/brown_correction.cc
-  models/rpc_model.cc
+  models/taking/frame_model.cc
+  models/taking/line_scanner/pushbroom_model.cc
+  models/taking/line_scanner/pushbroom_ephemeris_model.cc
+  models/taking/line_scanner/circular_orbit_pushbroom_model.cc
+  models/taking/polynomial_model.cc
+  models/transforms/identity_transform.cc
+  models/transforms/helmert_transform.cc
+  models/transforms/curvature_refraction_transform.cc
+  models/transforms/map_projection_transform.cc
+  models/transforms/two_media_transform.cc
+  models/transforms/cylinder_transform.cc
+  models/corrections/affine_correction.cc
+  models/corrections/brown_correction.cc
+  models/taking/rpc_model.cc
   models/registry.cc
-  models/chain.cc
-  models/taylor_form.cc
-  models/segment_table.cc
   models/plugin.cc
-  models/evaluation_choice.cc
 )
 target_include_directories(uniat_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uniat_models PUBLIC Ceres::ceres ${GeographicLib_LIBRARIES})
 target_link_libraries(uniat_models PUBLIC ${CMAKE_DL_LIBS})  # plugin.cc: dlopen
 target_include_directories(uniat_models SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
+
+# The paper's engine: x'_k = G(F(U(X̄))) and its second-order Taylor form
+# around segment centres, the segment tables, the table-or-direct choice.
+add_library(uniat_universal
+  universal/chain.cc
+  universal/taylor_form.cc
+  universal/segment_table.cc
+  universal/evaluation_choice.cc
+)
+target_include_directories(uniat_universal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uniat_universal PUBLIC uniat_models)
 
 add_library(uniat_adjust
   adjust/block.cc
@@ -36,16 +46,22 @@ add_library(uniat_adjust
   adjust/parameter_space.cc
   adjust/adjustment.cc
   adjust/plausibility.cc
-  adjust/simulate.cc
-  adjust/simulate_object_systems.cc
-  adjust/simulate_satellite.cc
-  adjust/simulate_rpc.cc
-  adjust/simulate_convergent.cc
   adjust/universal_residual.cc
   adjust/rigorous_frame_residual.cc
 )
 target_include_directories(uniat_adjust PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uniat_adjust PUBLIC uniat_models Ceres::ceres)
+target_link_libraries(uniat_adjust PUBLIC uniat_universal Ceres::ceres)
+
+# Synthetic blocks with their truth (uniat simulate, tests, benchmarks).
+add_library(uniat_sim
+  sim/simulate.cc
+  sim/simulate_object_systems.cc
+  sim/simulate_satellite.cc
+  sim/simulate_rpc.cc
+  sim/simulate_convergent.cc
+)
+target_include_directories(uniat_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uniat_sim PUBLIC uniat_adjust)
 
 add_library(uniat_io
   io/atomic_file.cc

@@ -1,5 +1,5 @@
 # GoogleTest programs, one per source file they test (../shared/STYLE.md):
-#   uniat_add_test(models frame_model_test)  ->  tests/models/frame_model_test.cc,
+#   uniat_add_test(models taking/frame_model_test)  ->  tests/models/taking/frame_model_test.cc,
 # built as build/tests/models/frame_model_test, linked to GTest::gtest_main,
 # uniat_<layer> and nlohmann_json (test_util.h reads the vector files) plus any
 # further libraries given, its tests registered with ctest as
@@ -8,9 +8,10 @@
 
 include(GoogleTest)
 
-function(uniat_add_test layer name)
+function(uniat_add_test layer path)
+  get_filename_component(name "${path}" NAME)
   set(target "${layer}_${name}")
-  add_executable(${target} "${layer}/${name}.cc")
+  add_executable(${target} "${layer}/${path}.cc")
   set_target_properties(${target} PROPERTIES
     OUTPUT_NAME "${name}"
     RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/${layer}")
@@ -25,29 +26,26 @@ function(uniat_add_test layer name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# --- models
-uniat_add_test(models rotation_test)
-uniat_add_test(models frame_model_test)
-uniat_add_test(models pushbroom_model_test)
-uniat_add_test(models pushbroom_ephemeris_model_test)
-uniat_add_test(models polynomial_model_test)
-uniat_add_test(models circular_orbit_pushbroom_model_test)
-uniat_add_test(models identity_transform_test)
-uniat_add_test(models helmert_transform_test)
-uniat_add_test(models curvature_refraction_transform_test)
-uniat_add_test(models map_projection_transform_test)
-uniat_add_test(models two_media_transform_test)
-uniat_add_test(models cylinder_transform_test)
-uniat_add_test(models affine_correction_test)
-uniat_add_test(models brown_correction_test)
-uniat_add_test(models generated_model_test)
-uniat_add_test(models chain_test)
-uniat_add_test(models taylor_form_test)
-uniat_add_test(models segment_table_test)
-uniat_add_test(models evaluation_choice_test)
-uniat_add_test(models registry_test)
-uniat_add_test(models plugin_test)  # its libraries and settings: plugins/CMakeLists.txt
-uniat_add_test(models rpc_model_test)
+# --- models (U in transforms/, F in taking/, G in corrections/)
+# Some model tests run their model through the chain (universal).
+foreach(path rotation_test
+             taking/frame_model_test taking/polynomial_model_test taking/rpc_model_test
+             taking/line_scanner/pushbroom_model_test
+             taking/line_scanner/pushbroom_ephemeris_model_test
+             taking/line_scanner/circular_orbit_pushbroom_model_test
+             transforms/identity_transform_test transforms/helmert_transform_test
+             transforms/curvature_refraction_transform_test transforms/map_projection_transform_test
+             transforms/two_media_transform_test transforms/cylinder_transform_test
+             corrections/affine_correction_test corrections/brown_correction_test
+             generated_model_test registry_test)
+  uniat_add_test(models ${path} uniat_universal)
+endforeach()
+uniat_add_test(models plugin_test uniat_universal)  # its libraries and settings: plugins/CMakeLists.txt
+
+# --- universal: the chain, the Taylor form, segment tables, the choice
+foreach(name chain_test taylor_form_test segment_table_test evaluation_choice_test)
+  uniat_add_test(universal ${name})
+endforeach()
 
 # --- io
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
@@ -77,12 +75,17 @@ target_compile_definitions(io_dg_metadata_test PRIVATE
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
 foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
-             parameter_space_test simulate_test simulate_object_systems_test
-             simulate_satellite_test simulate_rpc_test plausibility_test)
-  uniat_add_test(adjust ${name} uniat_io)
+             parameter_space_test plausibility_test)
+  uniat_add_test(adjust ${name} uniat_io uniat_sim)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
-uniat_add_test(adjust simulate_convergent_test)
+
+# --- sim: the synthetic blocks (their tests adjust them and read their files)
+foreach(name simulate_test simulate_object_systems_test simulate_satellite_test simulate_rpc_test
+             simulate_convergent_test)
+  uniat_add_test(sim ${name} uniat_io)
+  target_compile_definitions(sim_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
 
 # --- cli
 # The real `uniat` binary through CTest. uniat_cli_test(<name> CHECKS <check>=<value>...

@@ -10,9 +10,9 @@
 
 #include <Eigen/Core>
 
-#include "models/chain.h"
-#include "models/evaluation_choice.h"
-#include "models/segment_table.h"
+#include "universal/chain.h"
+#include "universal/evaluation_choice.h"
+#include "universal/segment_table.h"
 
 namespace uniat::adjust {
 
@@ -104,7 +104,7 @@ struct Block {
   // Segment table options; tolerance <= 0 means the camera unit's default.
   models::SegmentTableOptions table_options;
   // Table or direct evaluation per image in the adjustment
-  // (models/evaluation_choice.h): auto chooses the faster.
+  // (universal/evaluation_choice.h): auto chooses the faster.
   models::EvaluationMode evaluation_mode = models::EvaluationMode::kAuto;
 
   int FindImage(const std::string& id) const;   // -1 if absent
@@ -115,7 +115,7 @@ struct Block {
 };
 
 // The projection centre of an image in the object system X̄ (as files give
-// it; models/chain.h CentreToObject): NaN where F has no centre or U no
+// it; universal/chain.h CentreToObject): NaN where F has no centre or U no
 // inverse there.
 Eigen::Vector3d ObjectCentre(const Image& image);
 // The same for a position in x (a GNSS prior's value).
@@ -123,7 +123,7 @@ Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x);
 
 // What the costs of evaluating image `j` depend on (its camera, the models
 // of its chain, whether the residual's U shortcut applies): images of one
-// kind share the table choice's timings (models/evaluation_choice.h).
+// kind share the table choice's timings (universal/evaluation_choice.h).
 std::string EvaluationKind(const Block& block, int j, bool u_fixed);
 
 // The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.

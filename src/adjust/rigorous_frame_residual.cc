@@ -2,7 +2,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 
-#include "models/frame_model.h"
+#include "models/taking/frame_model.h"
 
 namespace uniat::adjust {
 namespace {

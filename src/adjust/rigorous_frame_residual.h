@@ -1,5 +1,5 @@
 // The textbook reference residual of a frame image: collinearity
-// (models/frame_model.h) differentiated by Ceres autodiff,
+// (models/taking/frame_model.h) differentiated by Ceres autodiff,
 //   r = S · (x'_obs − F(x)),
 // blocks: x (3, m, cartesian) | frame parameters (10: X0 Y0 Z0 qw qx qy qz c xp_H yp_H).
 // It is the baseline the universal residual is measured against.

@@ -1,7 +1,7 @@
 // `uniat segments`: per image, the segment table the builder makes at the
 // block's tolerance, its segments (count, sizes, memory), its error against
 // the rigorous chain at points it never sampled, and the evaluation the
-// adjustment would choose — table or direct (models/evaluation_choice.h,
+// adjustment would choose — table or direct (universal/evaluation_choice.h,
 // ../shared/DESIGN.md "Where a table pays").
 
 #ifndef UNIAT_ADJUST_SEGMENTS_H_
@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 
 #include "adjust/block.h"
-#include "models/evaluation_choice.h"
+#include "universal/evaluation_choice.h"
 
 namespace uniat::adjust {
 

@@ -8,7 +8,7 @@
 // ∂r/∂X̄ comes from the Taylor form; ∂r/∂(image parameters) from the model at
 // the point (ImageChain::EvaluateIdeal: frame in closed form; a pushbroom at
 // the scan time the segment predicts, without iterating). An image whose
-// chain is cheaper than its table (models/evaluation_choice.h) holds
+// chain is cheaper than its table (universal/evaluation_choice.h) holds
 // SegmentTable::Direct, and the same residual evaluates the chain.
 //
 // Parameter blocks: X̄ (3, object units), then one block per chain stage that
@@ -25,8 +25,8 @@
 #include <Eigen/Core>
 #include <ceres/cost_function.h>
 
-#include "models/chain.h"
-#include "models/segment_table.h"
+#include "universal/chain.h"
+#include "universal/segment_table.h"
 
 namespace uniat::adjust {
 

@@ -11,8 +11,8 @@
 
 #include "io/atomic_file.h"
 #include "io/read_error.h"
-#include "models/brown_correction.h"
-#include "models/frame_model.h"
+#include "models/corrections/brown_correction.h"
+#include "models/taking/frame_model.h"
 #include "models/rotation.h"
 
 namespace uniat::io {

@@ -1,6 +1,6 @@
 // DigitalGlobe/Maxar image metadata (the .XML of a Basic / 1B product, root
 // <isd>): the blocks the rigorous sensor model needs, and their conversion to
-// models::SampledEphemeris (models/pushbroom_ephemeris_model.h).
+// models::SampledEphemeris (models/taking/line_scanner/pushbroom_ephemeris_model.h).
 //
 // Blocks and conventions (as the files use them; checked against the same
 // file's IMD corners and RPB by tests/io/dg_metadata_test.cc):
@@ -35,7 +35,7 @@
 
 #include <Eigen/Core>
 
-#include "models/pushbroom_ephemeris_model.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
 
 namespace uniat::io {
 

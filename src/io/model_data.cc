@@ -1,7 +1,7 @@
 #include "io/model_data.h"
 
 #include "io/dg_metadata.h"
-#include "models/pushbroom_ephemeris_model.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
 
 namespace uniat::io {
 namespace {

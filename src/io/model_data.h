@@ -4,7 +4,7 @@
 //   "pushbroom-ephemeris"  DigitalGlobe/Maxar image metadata (the .XML of a
 //                          Basic/1B product; io/dg_metadata.h): sampled
 //                          ephemeris and attitude, detector and camera
-//                          (models/pushbroom_ephemeris_model.h). Its x is ECEF
+//                          (models/taking/line_scanner/pushbroom_ephemeris_model.h). Its x is ECEF
 //                          (m) where the project has no object system, else
 //                          the east-north-up frame of the object system's
 //                          tangent point: a single map-projection transform
@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "adjust/block.h"
-#include "models/chain.h"
+#include "universal/chain.h"
 #include "models/model.h"
 
 namespace uniat::io {

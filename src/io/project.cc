@@ -14,9 +14,9 @@
 #include "io/read_error.h"
 #include "io/rpc_file.h"
 #include "io/text_table.h"
-#include "models/chain.h"
+#include "universal/chain.h"
 #include "models/rotation.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

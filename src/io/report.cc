@@ -9,9 +9,9 @@
 
 #include "adjust/compare.h"
 #include "io/atomic_file.h"
-#include "models/chain.h"
+#include "universal/chain.h"
 #include "models/rotation.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

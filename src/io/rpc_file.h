@@ -1,6 +1,6 @@
 // RPC00B files: the rational polynomial coefficients of one image, read from
 // the layouts satellite vendors deliver, into the parameters of the "rpc"
-// taking model (models/rpc_model.h).
+// taking model (models/taking/rpc_model.h).
 //
 // Formats (detected from the content, not the file name):
 //   kKeyValueText   `_RPC.TXT` / `_rpc.txt` (IKONOS, Planet, SkySat, GDAL):

@@ -10,7 +10,7 @@
 
 #include "io/atomic_file.h"
 #include "io/project_writer.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

@@ -2,19 +2,19 @@
 
 #include <glog/logging.h>
 
-#include "models/affine_correction.h"
-#include "models/brown_correction.h"
-#include "models/curvature_refraction_transform.h"
-#include "models/cylinder_transform.h"
-#include "models/frame_model.h"
-#include "models/pushbroom_model.h"
-#include "models/circular_orbit_pushbroom_model.h"
-#include "models/polynomial_model.h"
-#include "models/helmert_transform.h"
-#include "models/identity_transform.h"
-#include "models/map_projection_transform.h"
-#include "models/rpc_model.h"
-#include "models/two_media_transform.h"
+#include "models/corrections/affine_correction.h"
+#include "models/corrections/brown_correction.h"
+#include "models/transforms/curvature_refraction_transform.h"
+#include "models/transforms/cylinder_transform.h"
+#include "models/taking/frame_model.h"
+#include "models/taking/line_scanner/pushbroom_model.h"
+#include "models/taking/line_scanner/circular_orbit_pushbroom_model.h"
+#include "models/taking/polynomial_model.h"
+#include "models/transforms/helmert_transform.h"
+#include "models/transforms/identity_transform.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/rpc_model.h"
+#include "models/transforms/two_media_transform.h"
 
 namespace uniat::models {
 namespace {

@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "adjust/simulate.h"
-#include "models/curvature_refraction_transform.h"
-#include "models/helmert_transform.h"
+#include "sim/simulate.h"
+#include "models/transforms/curvature_refraction_transform.h"
+#include "models/transforms/helmert_transform.h"
 #include "models/rotation.h"
 
 namespace uniat::adjust {

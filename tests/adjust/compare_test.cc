@@ -138,7 +138,7 @@ TEST(CompareUniversalRigorous, ImageWithoutFootprintCarriesTheError) {
 }  // namespace
 }  // namespace uniat::adjust
 
-#include "adjust/simulate_object_systems.h"
+#include "sim/simulate_object_systems.h"
 
 namespace uniat::adjust {
 namespace {

@@ -25,8 +25,8 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
-#include "adjust/simulate.h"
-#include "models/helmert_transform.h"
+#include "sim/simulate.h"
+#include "models/transforms/helmert_transform.h"
 
 namespace uniat::adjust {
 namespace {

@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "adjust/adjustment.h"
-#include "adjust/simulate.h"
+#include "sim/simulate.h"
 
 namespace uniat::adjust {
 namespace {

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "adjust/simulate.h"
-#include "adjust/simulate_object_systems.h"
-#include "models/curvature_refraction_transform.h"
+#include "sim/simulate.h"
+#include "sim/simulate_object_systems.h"
+#include "models/transforms/curvature_refraction_transform.h"
 
 namespace uniat::adjust {
 namespace {

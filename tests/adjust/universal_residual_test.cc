@@ -31,7 +31,7 @@
 #include "io/project.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
-#include "models/map_projection_transform.h"
+#include "models/transforms/map_projection_transform.h"
 #include "models/pushbroom_chains.h"
 #include "models/registry.h"
 #include "models/rotation.h"

@@ -20,7 +20,7 @@
 #include <ceres/rotation.h>
 #include <gtest/gtest.h>
 
-#include "adjust/simulate.h"
+#include "sim/simulate.h"
 #include "io/read_error.h"
 #include "io_test_util.h"
 

@@ -1,5 +1,5 @@
 // DigitalGlobe/Maxar metadata (io/dg_metadata.h) and the sampled-ephemeris
-// pushbroom built from it (models/pushbroom_ephemeris_model.h), on the real
+// pushbroom built from it (models/taking/line_scanner/pushbroom_ephemeris_model.h), on the real
 // file ../shared/data/rpc/rpc_WV3.xml (read from there, skipped where absent):
 // the reader's blocks, the rigorous model against the IMD's corner
 // coordinates and against the same file's RPB (RPC00B) over an image grid at
@@ -21,8 +21,8 @@
 
 #include "io/read_error.h"
 #include "io/rpc_file.h"
-#include "models/pushbroom_ephemeris_model.h"
-#include "models/rpc_model.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

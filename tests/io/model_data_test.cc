@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 
 #include "io/read_error.h"
-#include "models/map_projection_transform.h"
-#include "models/pushbroom_ephemeris_model.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
 #include "models/registry.h"
 
 namespace uniat::io {

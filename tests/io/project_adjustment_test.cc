@@ -24,11 +24,11 @@
 #include "io/rpc_file.h"
 #include "io/read_error.h"
 #include "io_test_util.h"
-#include "models/chain.h"
-#include "models/map_projection_transform.h"
-#include "models/pushbroom_ephemeris_model.h"
+#include "universal/chain.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
 #include "models/rotation.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

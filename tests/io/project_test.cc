@@ -20,11 +20,11 @@
 #include "io/read_error.h"
 #include "io/rpc_file.h"
 #include "io_test_util.h"
-#include "models/curvature_refraction_transform.h"
-#include "models/map_projection_transform.h"
-#include "models/pushbroom_ephemeris_model.h"
+#include "models/transforms/curvature_refraction_transform.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/line_scanner/pushbroom_ephemeris_model.h"
 #include "models/rotation.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

@@ -22,13 +22,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "adjust/simulate.h"
-#include "adjust/simulate_satellite.h"
+#include "sim/simulate.h"
+#include "sim/simulate_satellite.h"
 #include "io/bal.h"
 #include "io/project.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
-#include "models/pushbroom_model.h"
+#include "models/taking/line_scanner/pushbroom_model.h"
 #include "models/rotation.h"
 
 namespace uniat::io {

@@ -20,15 +20,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "adjust/simulate.h"
+#include "sim/simulate.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/rpc_file.h"
 #include "io/text_table.h"
 #include "io_test_util.h"
-#include "models/map_projection_transform.h"
+#include "models/transforms/map_projection_transform.h"
 #include "models/rotation.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

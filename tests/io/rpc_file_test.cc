@@ -17,7 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "io/read_error.h"
-#include "models/rpc_model.h"
+#include "models/taking/rpc_model.h"
 #include "test_util.h"
 
 namespace uniat::io {

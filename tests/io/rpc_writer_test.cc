@@ -14,8 +14,8 @@
 #include "io/project.h"
 #include "io/rpc_file.h"
 #include "io_test_util.h"
-#include "models/map_projection_transform.h"
-#include "models/rpc_model.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {

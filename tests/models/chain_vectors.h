@@ -17,9 +17,9 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "models/chain.h"
-#include "models/curvature_refraction_transform.h"
-#include "models/frame_model.h"
+#include "universal/chain.h"
+#include "models/transforms/curvature_refraction_transform.h"
+#include "models/taking/frame_model.h"
 #include "test_util.h"
 
 namespace uniat::testing {

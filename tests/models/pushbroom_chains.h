@@ -17,11 +17,11 @@
 
 #include <gtest/gtest.h>
 
-#include "models/chain.h"
-#include "models/map_projection_transform.h"
-#include "models/pushbroom_model.h"
+#include "universal/chain.h"
+#include "models/transforms/map_projection_transform.h"
+#include "models/taking/line_scanner/pushbroom_model.h"
 #include "models/registry.h"
-#include "models/segment_table.h"
+#include "universal/segment_table.h"
 #include "test_util.h"
 
 namespace uniat::testing {

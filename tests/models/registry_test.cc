@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "models/identity_transform.h"
+#include "models/transforms/identity_transform.h"
 
 namespace uniat::models {
 namespace {

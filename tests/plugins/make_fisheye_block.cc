@@ -1,5 +1,5 @@
 // Generates data/synthetic/fisheye-block: the convergent close-range block
-// of the fisheye plugin, with its truth (adjust/simulate_convergent.h).
+// of the fisheye plugin, with its truth (sim/simulate_convergent.h).
 //
 //   make_fisheye_block PLUGIN OUT_DIR
 //
@@ -12,7 +12,7 @@
 #include <iostream>
 #include <string>
 
-#include "adjust/simulate_convergent.h"
+#include "sim/simulate_convergent.h"
 #include "io/project_writer.h"
 #include "models/plugin.h"
 #include "models/registry.h"
