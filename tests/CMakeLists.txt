@@ -56,6 +56,10 @@ foreach(name text_table_test json_document_test project_test atomic_file_test ou
   uniat_add_test(io ${name})
   target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# Writers and reports are tested on simulated blocks.
+foreach(name bal_test report_test project_writer_test)
+  target_link_libraries(io_${name} PRIVATE uniat_sim)
+endforeach()
 # Real third-party BAL problems, read from ../shared/data beside the
 # checkout (never copied here); the tests skip where that folder is absent.
 target_compile_definitions(io_bal_test PRIVATE

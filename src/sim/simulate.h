@@ -2,8 +2,8 @@
 // tests (truth -> noisy observations -> perturbed start values -> adjust ->
 // compare with the truth).
 
-#ifndef UNIAT_ADJUST_SIMULATE_H_
-#define UNIAT_ADJUST_SIMULATE_H_
+#ifndef UNIAT_SIM_SIMULATE_H_
+#define UNIAT_SIM_SIMULATE_H_
 
 #include <cstdint>
 #include <functional>
@@ -78,4 +78,4 @@ SimulatedBlock ObserveTruth(Block truth, const ObservationOptions& options, std:
 
 }  // namespace uniat::adjust
 
-#endif  // UNIAT_ADJUST_SIMULATE_H_
+#endif  // UNIAT_SIM_SIMULATE_H_

@@ -13,8 +13,8 @@
 // check points on the object. Start values: the truth perturbed by the σ
 // below; camera parameters start at `camera_start` (by name).
 
-#ifndef UNIAT_ADJUST_SIMULATE_CONVERGENT_H_
-#define UNIAT_ADJUST_SIMULATE_CONVERGENT_H_
+#ifndef UNIAT_SIM_SIMULATE_CONVERGENT_H_
+#define UNIAT_SIM_SIMULATE_CONVERGENT_H_
 
 #include <cstdint>
 #include <map>
@@ -73,4 +73,4 @@ bool SimulateConvergentBlock(const ConvergentBlockOptions& options,
 
 }  // namespace uniat::adjust
 
-#endif  // UNIAT_ADJUST_SIMULATE_CONVERGENT_H_
+#endif  // UNIAT_SIM_SIMULATE_CONVERGENT_H_

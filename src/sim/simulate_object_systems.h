@@ -11,8 +11,8 @@
 //              bottom points seen through the water surface, land around it
 //              with the control; U = "two-media" (the virtual-point form).
 
-#ifndef UNIAT_ADJUST_SIMULATE_OBJECT_SYSTEMS_H_
-#define UNIAT_ADJUST_SIMULATE_OBJECT_SYSTEMS_H_
+#ifndef UNIAT_SIM_SIMULATE_OBJECT_SYSTEMS_H_
+#define UNIAT_SIM_SIMULATE_OBJECT_SYSTEMS_H_
 
 #include <cstdint>
 #include <vector>
@@ -74,4 +74,4 @@ SimulatedBlock SimulateCylinderBlock(const CylinderBlockOptions& options);
 
 }  // namespace uniat::adjust
 
-#endif  // UNIAT_ADJUST_SIMULATE_OBJECT_SYSTEMS_H_
+#endif  // UNIAT_SIM_SIMULATE_OBJECT_SYSTEMS_H_

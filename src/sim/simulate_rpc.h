@@ -25,8 +25,8 @@
 // "utm-geodetic" (points in UTM E N h, ellipsoidal). The block's images
 // start with bias 0; `truth` holds β_k.
 
-#ifndef UNIAT_ADJUST_SIMULATE_RPC_H_
-#define UNIAT_ADJUST_SIMULATE_RPC_H_
+#ifndef UNIAT_SIM_SIMULATE_RPC_H_
+#define UNIAT_SIM_SIMULATE_RPC_H_
 
 #include <array>
 #include <cstdint>
@@ -90,4 +90,4 @@ SimulatedRpcPair SimulateRpcPair(const RpcPairOptions& options);
 
 }  // namespace uniat::adjust
 
-#endif  // UNIAT_ADJUST_SIMULATE_RPC_H_
+#endif  // UNIAT_SIM_SIMULATE_RPC_H_

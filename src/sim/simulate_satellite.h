@@ -23,8 +23,8 @@
 // exact (fixed). With frame_images > 0 the same ground is also seen by a
 // small aerial frame block (mixed block, adjusted with no special case).
 
-#ifndef UNIAT_ADJUST_SIMULATE_SATELLITE_H_
-#define UNIAT_ADJUST_SIMULATE_SATELLITE_H_
+#ifndef UNIAT_SIM_SIMULATE_SATELLITE_H_
+#define UNIAT_SIM_SIMULATE_SATELLITE_H_
 
 #include <cstdint>
 
@@ -83,4 +83,4 @@ SimulatedBlock SimulatePushbroomPair(const PushbroomPairOptions& options);
 
 }  // namespace uniat::adjust
 
-#endif  // UNIAT_ADJUST_SIMULATE_SATELLITE_H_
+#endif  // UNIAT_SIM_SIMULATE_SATELLITE_H_

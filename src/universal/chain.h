@@ -20,8 +20,8 @@
 // taking model's projection centre, and its dependence on it is added to the
 // F columns (the tie is a total derivative).
 
-#ifndef UNIAT_MODELS_CHAIN_H_
-#define UNIAT_MODELS_CHAIN_H_
+#ifndef UNIAT_UNIVERSAL_CHAIN_H_
+#define UNIAT_UNIVERSAL_CHAIN_H_
 
 #include <array>
 #include <memory>
@@ -199,4 +199,4 @@ bool CentresAreCartesian(const std::vector<Stage<ObjectTransform>>& U);
 
 }  // namespace uniat::models
 
-#endif  // UNIAT_MODELS_CHAIN_H_
+#endif  // UNIAT_UNIVERSAL_CHAIN_H_

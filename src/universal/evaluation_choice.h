@@ -29,8 +29,8 @@
 //     projection (~600 ns through GeographicLib, ~35 ns through its table) is
 //     tabulated, the paper's curvature + refraction (~50 ns, ~40 ns) is not.
 
-#ifndef UNIAT_MODELS_EVALUATION_CHOICE_H_
-#define UNIAT_MODELS_EVALUATION_CHOICE_H_
+#ifndef UNIAT_UNIVERSAL_EVALUATION_CHOICE_H_
+#define UNIAT_UNIVERSAL_EVALUATION_CHOICE_H_
 
 #include <string>
 #include <vector>
@@ -108,4 +108,4 @@ bool IsExactTable(const ImageChain& chain, const SegmentTable& table);
 
 }  // namespace uniat::models
 
-#endif  // UNIAT_MODELS_EVALUATION_CHOICE_H_
+#endif  // UNIAT_UNIVERSAL_EVALUATION_CHOICE_H_

@@ -23,8 +23,8 @@
 // split there first, and a segment is verified on its own side only: no
 // segment straddles the kink.
 
-#ifndef UNIAT_MODELS_SEGMENT_TABLE_H_
-#define UNIAT_MODELS_SEGMENT_TABLE_H_
+#ifndef UNIAT_UNIVERSAL_SEGMENT_TABLE_H_
+#define UNIAT_UNIVERSAL_SEGMENT_TABLE_H_
 
 #include <array>
 #include <cstdint>
@@ -187,4 +187,4 @@ bool FootprintBox(const ImageChain& chain, const Eigen::Vector4d& extent, double
 
 }  // namespace uniat::models
 
-#endif  // UNIAT_MODELS_SEGMENT_TABLE_H_
+#endif  // UNIAT_UNIVERSAL_SEGMENT_TABLE_H_

@@ -13,8 +13,8 @@
 // For a frame camera in a cartesian (affine) object system R = 0 and the form
 // is exact for every dX̄ (the "rigid solution"); R is then skipped.
 
-#ifndef UNIAT_MODELS_TAYLOR_FORM_H_
-#define UNIAT_MODELS_TAYLOR_FORM_H_
+#ifndef UNIAT_UNIVERSAL_TAYLOR_FORM_H_
+#define UNIAT_UNIVERSAL_TAYLOR_FORM_H_
 
 #include <array>
 
@@ -139,4 +139,4 @@ struct TaylorSegment {
 
 }  // namespace uniat::models
 
-#endif  // UNIAT_MODELS_TAYLOR_FORM_H_
+#endif  // UNIAT_UNIVERSAL_TAYLOR_FORM_H_
