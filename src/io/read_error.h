@@ -4,8 +4,10 @@
 #ifndef UNIAT_IO_READ_ERROR_H_
 #define UNIAT_IO_READ_ERROR_H_
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 
 namespace uniat::io {
 
@@ -24,6 +26,14 @@ class ReadError : public std::runtime_error {
   std::string path_;
   int line_;
 };
+
+// Throws ReadError(path, 0, "is a folder, not a file") for a folder: on
+// Linux std::ifstream opens one and reads nothing, which a reader would
+// report as an empty or truncated file.
+inline void RefuseFolder(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ReadError(path, 0, "is a folder, not a file");
+}
 
 }  // namespace uniat::io
 

@@ -12,6 +12,7 @@
 namespace uniat::io {
 
 std::vector<TableRow> ReadTable(const std::string& path) {
+  RefuseFolder(path);
   std::ifstream in(path);
   if (!in) throw ReadError(path, 0, "cannot open the file");
   std::vector<TableRow> rows;

@@ -75,6 +75,13 @@ TableRow Row(int line, std::vector<std::string> fields) {
   return row;
 }
 
+// std::ifstream opens a folder on Linux and reads nothing: the table
+// would read as empty ("the observation table has no observations").
+TEST(ReadTable, AFolderIsAReadErrorOfTheWholeFile) {
+  ScopedTempDir dir;
+  EXPECT_TRUE(ReadErrorAt([&] { ReadTable(dir.path()); }, dir.path(), 0, "is a folder, not a file"));
+}
+
 TEST(ParseNumber, ReadsFiniteNumbers) {
   const TableRow row = Row(7, {"id", "12.5", "-3e2", "+4", "1e-300", "-0", "500000.125"});
   EXPECT_EQ(ParseNumber("f.txt", row, 1, "X"), 12.5);
