@@ -177,5 +177,84 @@ TEST(JsonDocument, ReadReadsAFileAndNamesItInErrors) {
       ReadErrorAt([&] { JsonDocument::Read(missing); }, missing, 0, "cannot open the file"));
 }
 
+// Issue 11: 50 000 nested '[' in a project's "description" crashed the
+// recursive line indexer (and took memory quadratic in the depth). Nesting
+// deeper than kMaxDepth is refused at the line where it goes too deep, while
+// nlohmann parses (the document is never built that deep).
+TEST(JsonDocument, NestingDeeperThanTheLimitIsRefusedAtItsLine) {
+  const std::string deep(50000, '[');
+  const std::string text = "{\n  \"uniat_project\": 1,\n  \"description\":\n" + deep + "\n}\n";
+  EXPECT_TRUE(ReadErrorAt([&] { JsonDocument::Parse(text, "deep.json"); }, "deep.json", 4,
+                          "nesting deeper than 256"));
+  // The same when the brackets are closed (valid JSON), and one bracket a line.
+  std::string closed = "{\"d\":\n";
+  for (int i = 0; i < 300; ++i) closed += "[\n";
+  for (int i = 0; i < 300; ++i) closed += "]";
+  closed += "}";
+  // The root object is level 1, so the 256th '[' (line 1 + 256) is level 257.
+  EXPECT_TRUE(ReadErrorAt([&] { JsonDocument::Parse(closed, "deep.json"); }, "deep.json", 257,
+                          "nesting deeper than 256"));
+}
+
+TEST(JsonDocument, NestingUpToTheLimitIsAccepted) {
+  const int n = JsonDocument::kMaxDepth;
+  const std::string text = std::string(n, '[') + "7" + std::string(n, ']');
+  const JsonDocument doc = JsonDocument::Parse(text, "ok.json");
+  std::string pointer;
+  for (int i = 1; i < n; ++i) pointer += "/0";
+  EXPECT_EQ(doc.LineOf(pointer + "/0"), 1);
+  const nlohmann::json* v = &doc.root();
+  for (int i = 0; i < n; ++i) v = &(*v)[0];
+  EXPECT_EQ(v->get<int>(), 7);
+  EXPECT_TRUE(ReadErrorAt([&] { JsonDocument::Parse("[" + text + "]", "x.json"); }, "x.json", 1,
+                          "nesting deeper than 256"));
+}
+
+TEST(JsonDocument, BracketsInsideStringsDoNotCountAsNesting) {
+  const std::string text = "{\n\"s\": \"" + std::string(1000, '[') + "\\\"" +
+                           std::string(1000, '{') + "\",\n\"t\": 2\n}";
+  const JsonDocument doc = JsonDocument::Parse(text, "s.json");
+  EXPECT_EQ(doc.root()["s"].get<std::string>().size(), 2001u);
+  EXPECT_EQ(doc.LineOf("/t"), 3);
+}
+
+// The old index stored every value's full JSON pointer: a long key over a
+// long array cost key length × elements (here 2e10 bytes). The node index
+// stores each key once.
+TEST(JsonDocument, LineIndexIsLinearInTheFileSize) {
+  const std::string key(200000, 'k');
+  std::string text = "{\"" + key + "\": [\n";
+  for (int i = 0; i < 100000; ++i) text += i == 0 ? "1" : ",1";
+  text += "\n, 2]}";
+  const JsonDocument doc = JsonDocument::Parse(text, "wide.json");
+  EXPECT_EQ(doc.LineOf("/" + key), 1);
+  EXPECT_EQ(doc.LineOf("/" + key + "/99999"), 2);
+  EXPECT_EQ(doc.LineOf("/" + key + "/100000"), 3);
+  EXPECT_EQ(doc.LineOf("/" + key + "/100001"), 1);  // no such element: the array
+}
+
+TEST(JsonDocument, LineOfADuplicateKeyIsTheLastOneAsTheDocumentKeepsIt) {
+  const std::string text = "{\n\"a\": 1,\n\"b\": 2,\n\"a\": 3\n}";
+  const JsonDocument doc = JsonDocument::Parse(text, "dup.json");
+  EXPECT_EQ(doc.root()["a"].get<int>(), 3);
+  EXPECT_EQ(doc.LineOf("/a"), 4);
+  EXPECT_EQ(doc.LineOf("/b"), 3);
+}
+
+TEST(JsonDocument, ArrayIndicesAreCanonicalDecimals) {
+  const std::string text = "{\"x\":\n[10,\n20]}";
+  const JsonDocument doc = JsonDocument::Parse(text, "i.json");
+  EXPECT_EQ(doc.LineOf("/x/1"), 3);
+  EXPECT_EQ(doc.LineOf("/x/01"), 1);  // not an index: the array's line
+  EXPECT_EQ(doc.LineOf("/x/-1"), 1);
+  EXPECT_EQ(doc.LineOf("/x/99999999999999999999"), 1);
+}
+
+TEST(JsonDocument, ReadRefusesAFolder) {
+  ScopedTempDir dir;
+  EXPECT_TRUE(ReadErrorAt([&] { JsonDocument::Read(dir.path()); }, dir.path(), 0,
+                          "is a folder, not a file"));
+}
+
 }  // namespace
 }  // namespace uniat::io
