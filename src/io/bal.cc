@@ -2,7 +2,9 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -21,7 +23,9 @@ namespace {
 // Whitespace tokens with their line numbers.
 class Tokens {
  public:
-  explicit Tokens(const std::string& path) : path_(path), in_(path) {
+  explicit Tokens(const std::string& path) : path_(path) {
+    RefuseFolder(path);
+    in_.open(path);
     if (!in_) throw ReadError(path, 0, "cannot open the file");
   }
   std::string Next(const std::string& what) {
@@ -77,6 +81,15 @@ class Tokens {
   int line_ = 0;
 };
 
+// The fewest bytes the body announced by a BAL header can take: an
+// observation "c p x y" 4 one-character tokens and their separators (8), a
+// camera 9 numbers (18), a point 3 (6), less the last separator. A header
+// is a count the reader has not seen: nothing is allocated for it before
+// the file is known to be that long.
+uint64_t MinimumBodyBytes(uint64_t cameras, uint64_t points, uint64_t observations) {
+  return 8 * observations + 18 * cameras + 6 * points - 1;
+}
+
 }  // namespace
 
 Project ReadBal(const std::string& path) {
@@ -84,12 +97,26 @@ Project ReadBal(const std::string& path) {
   const int num_cameras = t.Integer("number of cameras", 1, 10000000);
   const int num_points = t.Integer("number of points", 1, 100000000);
   const int num_observations = t.Integer("number of observations", 1, 1000000000);
+  const int header_line = t.line();
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  const uint64_t need = MinimumBodyBytes(num_cameras, num_points, num_observations);
+  if (!ec && need > size) {
+    throw ReadError(path, header_line,
+                    "the header announces " + std::to_string(num_cameras) + " cameras, " +
+                        std::to_string(num_points) + " points and " +
+                        std::to_string(num_observations) + " observations, which take at least " +
+                        std::to_string(need) + " bytes; the file has " + std::to_string(size));
+  }
+  // Without a size (a pipe), memory grows with what is actually read.
+  const size_t reserve = ec ? 0 : static_cast<size_t>(num_observations);
   Project project;
   project.path = path;
   project.angle_unit = AngleUnit::kRad;
   project.input_files.push_back(path);
   adjust::Block& block = project.block;
-  block.observations.reserve(num_observations);
+  block.observations.reserve(reserve);
+  std::vector<int> camera_observations(ec ? 0 : num_cameras, 0);
   for (int k = 0; k < num_observations; ++k) {
     adjust::Observation o;
     o.image = t.Integer("camera index", 0, num_cameras - 1);
@@ -99,13 +126,19 @@ Project ReadBal(const std::string& path) {
     o.xp[1] = t.Number("y");
     o.sigma = Eigen::Vector2d::Ones();
     block.observations.push_back(o);
+    if (static_cast<size_t>(o.image) >= camera_observations.size()) {
+      camera_observations.resize(o.image + 1, 0);
+    }
+    ++camera_observations[o.image];
   }
   auto F = std::make_shared<models::FrameModel>();
   std::shared_ptr<const models::ImageCorrection> G = models::MakeBrownCorrection();
   for (int c = 0; c < num_cameras; ++c) {
     double v[9];
+    int camera_line = 0;
     for (int i = 0; i < 9; ++i) {
       v[i] = t.Number("camera " + std::to_string(c) + " parameter " + std::to_string(i + 1));
+      if (i == 0) camera_line = t.line();
       if (i == 6 && !(v[6] > 0.0)) {
         throw ReadError(path, t.line(), "camera " + std::to_string(c) + ": focal length must be > 0");
       }
@@ -126,6 +159,24 @@ Project ReadBal(const std::string& path) {
     p[8] = 0.0;
     p[9] = 0.0;
     const std::vector<double> g = {0.0, 0.0, v[7] / (f * f), v[8] / (f * f * f * f), 0.0, 0.0, 0.0};
+    // Finite numbers can still make no camera: f = 1e-300 gives k1/f² = inf,
+    // a rotation of 1e300 rad a NaN matrix.
+    for (const double x : p) {
+      if (!std::isfinite(x)) {
+        throw ReadError(path, t.line(), "camera " + std::to_string(c) +
+                                            ": its rotation or translation gives no finite pose");
+      }
+    }
+    if (!(std::isfinite(g[2]) && std::isfinite(g[3]))) {
+      throw ReadError(path, t.line(), "camera " + std::to_string(c) + ": k1/f² or k2/f⁴ is not finite (f = " +
+                                          std::to_string(f) + ")");
+    }
+    // An image nothing observes has nothing to adjust it, and no format a
+    // table could cover: refused here, where the file can be named.
+    if (static_cast<size_t>(c) >= camera_observations.size() || camera_observations[c] == 0) {
+      throw ReadError(path, camera_line, "image '" + std::to_string(c) + "' (camera " +
+                                             std::to_string(c) + ") has no observations");
+    }
     adjust::Camera camera;
     camera.id = "c" + std::to_string(c);
     camera.unit = "px";

@@ -284,6 +284,48 @@ TEST_F(BadBal, FocalLengthMustBePositive) {
   EXPECT_TRUE(FailsAt(WithLine(23, "-480.5"), 23, "camera 1: focal length must be > 0"));
 }
 
+// Issue 11: "3 7 999999999" on a 3 kB file gave std::bad_alloc with no
+// line. A header is a count the reader has not seen: refused at its line
+// when the file is too short to hold it, before anything is allocated.
+TEST_F(BadBal, HeaderCountsTheFileCannotHoldAreRefusedAtTheHeader) {
+  std::string body;
+  while (body.size() < 3000) body += "0 1 10.5 20.5\n";
+  EXPECT_TRUE(FailsAt("3 7 999999999\n" + body, 1,
+                      "the header announces 3 cameras, 7 points and 999999999 observations, which "
+                      "take at least 8000000087 bytes; the file has "));
+  EXPECT_TRUE(FailsAt("10000000 100000000 1\n0 0 1 2\n", 1, "which take at least"));
+  // A header that fits the file is read on; a short body is then the
+  // end-of-file error at its line (as before).
+  EXPECT_TRUE(FailsAt("1 1 1\n0 0 1 2\n" + std::string(30, ' ') + "\n", 3,
+                      "unexpected end of file: expected camera 0 parameter 1"));
+}
+
+TEST_F(BadBal, AFolderIsNotABalFile) {
+  EXPECT_TRUE(ReadErrorAt([&] { ReadBal(dir_.path()); }, dir_.path(), 0, "is a folder, not a file"));
+}
+
+// Issue 11: an image nothing observes got as far as the adjustment ("image
+// 1: no observed point and no format to build a table over", no file). BAL
+// has no image format: refused at the camera's first parameter line.
+TEST_F(BadBal, ACameraWithoutObservationsIsRefusedAtItsParameters) {
+  std::string t = TinyBal();
+  // Lines 5-7 (camera 1's observations) become camera 0's.
+  size_t begin = 0;
+  for (int i = 1; i < 5; ++i) begin = t.find('\n', begin) + 1;
+  for (int i = 0; i < 3; ++i) {
+    t[begin] = '0';
+    begin = t.find('\n', begin) + 1;
+  }
+  EXPECT_TRUE(FailsAt(t, 17, "image '1' (camera 1) has no observations"));
+}
+
+TEST_F(BadBal, CamerasWithoutAFinitePoseOrDistortionAreRefused) {
+  // f = 1e-300 is > 0 but k1/f² overflows; a rotation of 1e300 rad has no
+  // finite matrix. Reported at the camera's last parameter line.
+  EXPECT_TRUE(FailsAt(WithLine(14, "1e-300"), 16, "camera 0: k1/f² or k2/f⁴ is not finite"));
+  EXPECT_TRUE(FailsAt(WithLine(8, "1e300"), 16, "camera 0: its rotation or translation gives no finite pose"));
+}
+
 // ---------------------------------------------------------------------------
 // The real problems (../shared/data/bal), skipped where that folder is absent.
 
