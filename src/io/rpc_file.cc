@@ -72,6 +72,45 @@ double Number(const std::string& t, const std::string& path, int line, const std
   return v;
 }
 
+std::string Shown(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+bool CheckRpcScalar(int k, double v, std::string* why) {
+  const char* const units[kScalars] = {"px", "px", "degrees", "degrees", "m",
+                                       "px", "px", "degrees", "degrees", "m"};
+  auto fail = [&](const std::string& rule) {
+    *why = "must " + rule + " (" + units[k] + "), got " + Shown(v);
+    return false;
+  };
+  if (!std::isfinite(v)) return fail("be finite");
+  switch (k) {
+    case 2:
+      return std::abs(v) <= 90.0 || fail("lie in [-90, 90]");
+    case 3:
+      return (v >= -180.0 && v <= 360.0) || fail("lie in [-180, 360]");
+    case 4:
+      return std::abs(v) <= 1e5 || fail("lie within 100 km of the ellipsoid");
+    case 5:
+    case 6:
+      return v > 0.0 || fail("be > 0");
+    case 7:
+      return (v != 0.0 && std::abs(v) <= 90.0) || fail("be non-zero with |LAT_SCALE| <= 90");
+    case 8:
+      return (v != 0.0 && std::abs(v) <= 180.0) || fail("be non-zero with |LONG_SCALE| <= 180");
+    case 9:
+      return (v > 0.0 && v <= 1e5) || fail("lie in (0, 100 km]");
+    default:
+      return true;
+  }
+}
+
+namespace {
+
 // Collects the 90 numbers with the line each came from, and checks that every
 // one is there exactly once.
 class Collector {
@@ -163,6 +202,12 @@ class Collector {
       if (scalar_[k] == 0.0) {
         throw ReadError(path_, scalar_line_[k],
                         std::string(scalar_names_[k]) + " must not be zero");
+      }
+    }
+    for (int k = 0; k < kScalars; ++k) {
+      std::string why;
+      if (!CheckRpcScalar(k, scalar_[k], &why)) {
+        throw ReadError(path_, scalar_line_[k], std::string(scalar_names_[k]) + " " + why);
       }
     }
     double* out[kScalars] = {&rpc->line_off,   &rpc->samp_off,   &rpc->lat_off,
@@ -417,6 +462,9 @@ struct XmlElement {
   }
 };
 
+// Metadata files nest a handful of elements deep.
+constexpr size_t kMaxXmlDepth = 256;
+
 std::unique_ptr<XmlElement> ParseXml(const std::string& s, const std::string& path) {
   std::unique_ptr<XmlElement> root;
   std::vector<XmlElement*> stack;
@@ -505,7 +553,14 @@ std::unique_ptr<XmlElement> ParseXml(const std::string& s, const std::string& pa
         raw->parent = stack.back();
         stack.back()->children.push_back(std::move(element));
       }
-      if (!self_closing) stack.push_back(raw);
+      if (!self_closing) {
+        // The tree is walked and freed recursively: bounded here.
+        if (stack.size() >= kMaxXmlDepth) {
+          throw ReadError(path, tag_line, "nesting deeper than " + std::to_string(kMaxXmlDepth) +
+                                              " elements");
+        }
+        stack.push_back(raw);
+      }
       advance_to(i + 1);
     }
   }
@@ -525,6 +580,15 @@ double ElementNumber(const XmlElement& e, const std::string& path) {
                                       std::to_string(tokens.size()) + " value(s)");
   }
   return Number(tokens[0], path, e.line, "<" + e.name + ">");
+}
+
+int ElementCount(const XmlElement& e, const std::string& path) {
+  const double v = ElementNumber(e, path);
+  if (!(v >= 0.0 && v <= 1e9 && v == std::floor(v))) {
+    throw ReadError(path, e.line, "<" + e.name + ">: expected a pixel count (an integer in [0, 1e9]), got " +
+                                      Trim(e.text));
+  }
+  return static_cast<int>(v);
 }
 
 const XmlElement& Required(const XmlElement& parent, const std::string& name,
@@ -574,8 +638,8 @@ RpcFile ParseDigitalGlobe(const XmlElement& root, const std::string& path) {
     const XmlElement* rows = imd->Child("NUMROWS");
     const XmlElement* cols = imd->Child("NUMCOLUMNS");
     if (rows != nullptr && cols != nullptr) {
-      rpc.image_rows = static_cast<int>(ElementNumber(*rows, path));
-      rpc.image_cols = static_cast<int>(ElementNumber(*cols, path));
+      rpc.image_rows = ElementCount(*rows, path);
+      rpc.image_cols = ElementCount(*cols, path);
     }
   }
   return rpc;
@@ -634,8 +698,13 @@ RpcFile ParseDimap(const XmlElement& root, const std::string& path) {
     const XmlElement* lr = domain->Child("LAST_ROW");
     const XmlElement* lc = domain->Child("LAST_COL");
     if (fr && fc && lr && lc) {
-      rpc.image_rows = static_cast<int>(ElementNumber(*lr, path) - ElementNumber(*fr, path) + 1);
-      rpc.image_cols = static_cast<int>(ElementNumber(*lc, path) - ElementNumber(*fc, path) + 1);
+      const int first_r = ElementCount(*fr, path), first_c = ElementCount(*fc, path);
+      const int last_r = ElementCount(*lr, path), last_c = ElementCount(*lc, path);
+      if (last_r < first_r || last_c < first_c) {
+        throw ReadError(path, domain->line, "<" + domain->name + ">: LAST_ROW/LAST_COL before FIRST_ROW/FIRST_COL");
+      }
+      rpc.image_rows = last_r - first_r + 1;
+      rpc.image_cols = last_c - first_c + 1;
     }
   }
   return rpc;
@@ -692,6 +761,7 @@ RpcFile ParseRpcText(const std::string& text, const std::string& path) {
 }
 
 RpcFile ReadRpcFile(const std::string& path) {
+  RefuseFolder(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ReadError(path, 0, "cannot open the file");
   std::ostringstream buffer;

@@ -29,8 +29,9 @@
 //
 // Errors: ReadError "file:line: what is wrong" for a missing term, a wrong
 // number of coefficients, a non-numeric or non-finite value, a duplicate key,
-// a zero scale or malformed XML; "file: ..." (no line) when a whole key is
-// absent from the file.
+// a zero scale, an offset or scale outside its physical range
+// (CheckRpcScalar) or malformed XML; "file: ..." (no line) when a whole key
+// is absent from the file.
 
 #ifndef UNIAT_IO_RPC_FILE_H_
 #define UNIAT_IO_RPC_FILE_H_
@@ -68,6 +69,17 @@ struct RpcFile {
   double err_bias = std::numeric_limits<double>::quiet_NaN();
   double err_rand = std::numeric_limits<double>::quiet_NaN();
 };
+
+// The physical range of RPC00B offset or scale k (0..9 in RpcFile / model
+// order: LINE_OFF SAMP_OFF LAT_OFF LONG_OFF HEIGHT_OFF LINE_SCALE SAMP_SCALE
+// LAT_SCALE LONG_SCALE HEIGHT_SCALE; degrees, metres, px). False, with why
+// ("must be > 0 (m), got -750"), outside it:
+//   every value finite; |LAT_OFF| <= 90; LONG_OFF in [-180, 360] (0..360 is
+//   used too); |HEIGHT_OFF| <= 100 km; LINE_SCALE, SAMP_SCALE > 0;
+//   0 < |LAT_SCALE| <= 90, 0 < |LONG_SCALE| <= 180 (negative scales only
+//   flip the normalised axis, and Planet's L1B products have LAT_SCALE < 0);
+//   0 < HEIGHT_SCALE <= 100 km.
+bool CheckRpcScalar(int k, double value, std::string* why);
 
 // Reads any supported layout. Throws ReadError.
 RpcFile ReadRpcFile(const std::string& path);

@@ -424,6 +424,71 @@ TEST(RpcFileErrors, KeyValueText) {
   EXPECT_EQ(g.source, "mem.txt");
 }
 
+// Issue 11: an RPC with HEIGHT_SCALE −750 or LAT_OFF 200 was accepted.
+// Offsets and scales outside their physical range are refused at their
+// line, in every layout. (Lines 1..10 of ValidText: LINE_OFF .. HEIGHT_SCALE.)
+TEST(RpcFileErrors, OffsetsAndScalesOutsidePhysicalRanges) {
+  const std::string ok = ValidText();
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 10, "HEIGHT_SCALE: -750")),
+            "mem.txt:10: HEIGHT_SCALE must lie in (0, 100 km] (m), got -750");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 3, "LAT_OFF: 200")),
+            "mem.txt:3: LAT_OFF must lie in [-90, 90] (degrees), got 200");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 4, "LONG_OFF: -190")),
+            "mem.txt:4: LONG_OFF must lie in [-180, 360] (degrees), got -190");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 5, "HEIGHT_OFF: 1e6")),
+            "mem.txt:5: HEIGHT_OFF must lie within 100 km of the ellipsoid (m), got 1e+06");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 6, "LINE_SCALE: -100")),
+            "mem.txt:6: LINE_SCALE must be > 0 (px), got -100");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 7, "SAMP_SCALE: -1")),
+            "mem.txt:7: SAMP_SCALE must be > 0 (px), got -1");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 8, "LAT_SCALE: 91")),
+            "mem.txt:8: LAT_SCALE must be non-zero with |LAT_SCALE| <= 90 (degrees), got 91");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 9, "LONG_SCALE: 200")),
+            "mem.txt:9: LONG_SCALE must be non-zero with |LONG_SCALE| <= 180 (degrees), got 200");
+  // Accepted: longitudes 0..360, and a negative LAT_SCALE (Planet L1B).
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 4, "LONG_OFF: 350")), "");
+  EXPECT_EQ(ParseErrorOf(ReplaceLine(ok, 8, "LAT_SCALE: -0.0234")), "");
+  // The RPB and XML layouts name their own keys.
+  EXPECT_EQ(ParseErrorOf("BEGIN_GROUP = IMAGE\n lineOffset = 1;\n sampOffset = 2;\n"
+                         " latOffset = 100;\n longOffset = 4;\n heightOffset = 5;\n"
+                         " lineScale = 6;\n sampScale = 7;\n latScale = 8;\n longScale = 9;\n"
+                         " heightScale = 10;\n"
+                         " lineNumCoef = (1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0);\n"
+                         " lineDenCoef = (1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0);\n"
+                         " sampNumCoef = (1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0);\n"
+                         " sampDenCoef = (1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0);\n"
+                         "END_GROUP = IMAGE\nEND;\n"),
+            "mem.txt:4: latOffset must lie in [-90, 90] (degrees), got 100");
+  std::string why;
+  EXPECT_FALSE(CheckRpcScalar(9, std::nan(""), &why));
+  EXPECT_EQ(why, "must be finite (m), got nan");
+}
+
+// Elements nested without bound would overflow the stack when the tree is
+// walked and freed: refused at the element that goes too deep.
+TEST(RpcFileErrors, XmlNestedDeeperThanTheLimit) {
+  std::string xml = "<isd>\n";
+  for (int i = 0; i < 50000; ++i) xml += "<a>";
+  EXPECT_EQ(ParseErrorOf(xml), "mem.txt:2: nesting deeper than 256 elements");
+}
+
+// DIMAP/DigitalGlobe image sizes are counts (a double outside int's range
+// was cast to int: undefined).
+TEST(RpcFileErrors, ImageSizeMustBeACount) {
+  std::ifstream in(LocalRpc("synthetic_b_dg.xml"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string dg = text.str();
+  const size_t at = dg.find("<NUMROWS>");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = dg.find("</NUMROWS>", at);
+  const std::string bad = dg.substr(0, at) + "<NUMROWS>1e300" + dg.substr(end);
+  const std::string error = ParseErrorOf(bad);
+  EXPECT_NE(error.find("<NUMROWS>: expected a pixel count (an integer in [0, 1e9]), got 1e300"),
+            std::string::npos)
+      << error;
+}
+
 TEST(RpcFileErrors, RpbAndXml) {
   const std::string rpb = "SpecId = \"RPC00A\";\nBEGIN_GROUP = IMAGE\nlineOffset = 1;\n";
   EXPECT_EQ(ParseErrorOf(rpb), "mem.txt:1: SpecId RPC00A is not supported (RPC00B only)");
