@@ -43,6 +43,9 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
+// An <isd> nests 6 elements deep.
+constexpr size_t kMaxDepth = 256;
+
 std::unique_ptr<Element> ParseXml(const std::string& s, const std::string& path) {
   std::unique_ptr<Element> root;
   std::vector<Element*> stack;
@@ -102,7 +105,13 @@ std::unique_ptr<Element> ParseXml(const std::string& s, const std::string& path)
     } else {
       stack.back()->children.push_back(std::move(e));
     }
-    if (!self_closing) stack.push_back(raw);
+    if (!self_closing) {
+      // The tree is freed recursively: bounded here.
+      if (stack.size() >= kMaxDepth) {
+        throw ReadError(path, tag_line, "nesting deeper than " + std::to_string(kMaxDepth) + " elements");
+      }
+      stack.push_back(raw);
+    }
     advance(close + 1);
   }
   if (!stack.empty()) {
@@ -259,6 +268,16 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
     const std::string c = corner_names[k];
     dg.corners[k].lat_deg = r.Number(*band, c + "LAT");
     dg.corners[k].lon_deg = r.Number(*band, c + "LON");
+    if (!(std::abs(dg.corners[k].lat_deg) <= 90.0)) {
+      throw ReadError(path, r.Required(*band, c + "LAT").line,
+                      "<" + c + "LAT> must lie in [-90, 90] degrees, got " +
+                          Trim(r.Required(*band, c + "LAT").text));
+    }
+    if (!(dg.corners[k].lon_deg >= -180.0 && dg.corners[k].lon_deg <= 360.0)) {
+      throw ReadError(path, r.Required(*band, c + "LON").line,
+                      "<" + c + "LON> must lie in [-180, 360] degrees, got " +
+                          Trim(r.Required(*band, c + "LON").text));
+    }
     if (const Element* hae = band->Child(c + "HAE")) {
       dg.corners[k].height_m = r.Number(*hae);
       dg.corners[k].has_height = true;
@@ -285,8 +304,9 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
       }
       dg.tlc.push_back(knot);
     }
-    if (const Element* num = image.Child("NUMTLC")) {
-      if (static_cast<size_t>(r.Number(*num)) != dg.tlc.size()) {
+    if (image.Child("NUMTLC") != nullptr) {
+      const Element* num = image.Child("NUMTLC");
+      if (r.Integer(image, "NUMTLC") != static_cast<int>(dg.tlc.size())) {
         throw ReadError(path, num->line, "<NUMTLC> is " + Trim(num->text) + " but " +
                                              std::to_string(dg.tlc.size()) + " <TLCLIST> given");
       }
@@ -322,8 +342,23 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
                                            ", expected " +
                                            std::to_string(dg.positions_m.size() + 1));
     }
-    dg.positions_m.emplace_back(v[1], v[2], v[3]);
-    dg.velocities_m_s.emplace_back(v[4], v[5], v[6]);
+    // An orbit: above the Earth's surface (its polar radius is 6357 km) and
+    // nearer than 100 000 km (beyond the geostationary orbit), slower than
+    // 20 km/s (escape speed in low orbit: 11 km/s).
+    const Eigen::Vector3d position(v[1], v[2], v[3]), velocity(v[4], v[5], v[6]);
+    if (!(position.norm() >= 6.3e6 && position.norm() <= 1e8)) {
+      throw ReadError(path, row->line, "<EPHEMLIST>: the position (ECEF m) is " +
+                                           std::to_string(position.norm() / 1e3) +
+                                           " km from the Earth's centre, not an orbit (6300 to "
+                                           "100 000 km)");
+    }
+    if (!(velocity.norm() <= 2e4)) {
+      throw ReadError(path, row->line, "<EPHEMLIST>: the velocity is " +
+                                           std::to_string(velocity.norm()) +
+                                           " m/s, faster than any orbit (20 000 m/s)");
+    }
+    dg.positions_m.push_back(position);
+    dg.velocities_m_s.push_back(velocity);
   }
   const int num_eph = r.Integer(*eph, "NUMPOINTS");
   if (num_eph != static_cast<int>(dg.positions_m.size())) {
@@ -422,6 +457,7 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
 }
 
 DgMetadata ReadDgMetadata(const std::string& path) {
+  RefuseFolder(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ReadError(path, 0, "cannot open the file");
   std::ostringstream buffer;

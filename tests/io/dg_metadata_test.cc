@@ -13,7 +13,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <GeographicLib/Geocentric.hpp>
@@ -142,6 +144,55 @@ TEST(DgMetadata, MalformedFilesNameFileAndLine) {
   } catch (const ReadError& e) {
     EXPECT_NE(std::string(e.what()).find("mem.xml:1: not DigitalGlobe/Maxar metadata"), std::string::npos)
         << e.what();
+  }
+}
+
+// minimal.xml with the one occurrence of `from` replaced by `to`; the error
+// of parsing it ("" if none).
+std::string MinimalErrorWith(const std::string& from, const std::string& to) {
+  std::ifstream in(TestData("minimal.xml"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at == std::string::npos) return "";
+  s.replace(at, from.size(), to);
+  try {
+    ParseDgMetadata(s, "mem.xml");
+  } catch (const ReadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Issue 11: physical checks on what the metadata can be bounded by.
+TEST(DgMetadata, ValuesOutsidePhysicalRangesNameTheirLine) {
+  EXPECT_EQ(MinimalErrorWith("<ULLAT>45.0</ULLAT>", "<ULLAT>145.0</ULLAT>"),
+            "mem.xml:10: <ULLAT> must lie in [-90, 90] degrees, got 145.0");
+  EXPECT_EQ(MinimalErrorWith("<ULLON>10.0</ULLON>", "<ULLON>-200</ULLON>"),
+            "mem.xml:9: <ULLON> must lie in [-180, 360] degrees, got -200");
+  EXPECT_EQ(MinimalErrorWith("1 4500000 800000 4800000 -5000", "1 4500 800 4800 -5000")
+                .rfind("mem.xml:39: <EPHEMLIST>: the position (ECEF m) is 6.", 0),
+            0u);
+  EXPECT_EQ(MinimalErrorWith("1 4500000 800000 4800000 -5000 0 5000", "1 4500000 800000 4800000 -5e5 0 5000")
+                .rfind("mem.xml:39: <EPHEMLIST>: the velocity is ", 0),
+            0u);
+  // A count is an integer (a double cast to size_t was undefined for 1e300).
+  EXPECT_EQ(MinimalErrorWith("<NUMTLC>2</NUMTLC>", "<NUMTLC>1e300</NUMTLC>"),
+            "mem.xml:25: <NUMTLC>: expected an integer, got 1e300");
+  EXPECT_EQ(MinimalErrorWith("<NUMTLC>2</NUMTLC>", "<NUMTLC>2</NUMTLC>"), "");
+}
+
+// The element tree is freed recursively: nesting is bounded.
+TEST(DgMetadata, NestingDeeperThanTheLimitIsRefused) {
+  std::string xml = "<isd>\n";
+  for (int i = 0; i < 50000; ++i) xml += "<a>";
+  try {
+    ParseDgMetadata(xml, "mem.xml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ReadError& e) {
+    EXPECT_EQ(std::string(e.what()), "mem.xml:2: nesting deeper than 256 elements");
   }
 }
 
