@@ -51,6 +51,7 @@ struct Line {
 };
 
 std::vector<Line> ReadLines(const std::string& path) {
+  RefuseFolder(path);
   std::ifstream in(path);
   if (!in) {
     std::string hint;
@@ -533,7 +534,6 @@ Project ReadColmap(const std::string& folder, std::vector<std::string>* image_na
   auto F = std::make_shared<models::FrameModel>();
   std::shared_ptr<const models::ImageCorrection> brown = models::MakeBrownCorrection();
   if (image_names != nullptr) image_names->clear();
-  int without_points = 0;
   for (int j = 0; j < static_cast<int>(images.size()); ++j) {
     const ColmapImage& im = images[j];
     const ColmapCamera& c = cameras[im.camera];
@@ -574,11 +574,14 @@ Project ReadColmap(const std::string& folder, std::vector<std::string>* image_na
       o.line = im.points_line;
       block.observations.push_back(o);
     }
-    if (!any) ++without_points;
-  }
-  if (without_points > 0) {
-    project.warnings.push_back(images_path + ": " + std::to_string(without_points) +
-                               " image(s) observe no 3-D point");
+    // As the project reader: an image without observations has nothing to
+    // determine it (redundancy < 0, σ NaN) and would reach the adjustment
+    // without a table to build. Refused at its line.
+    if (!any) {
+      throw ReadError(images_path, im.line,
+                      "image '" + std::to_string(im.id) + "' has no observations (its POINTS2D line, " +
+                          std::to_string(im.points_line) + ", has no entry with a 3-D point)");
+    }
   }
 
   block.points.resize(points.size());

@@ -428,8 +428,8 @@ TEST(ReadColmap, FixtureModel) {
   EXPECT_EQ(b.points[5].Xbar, Eigen::Vector3d(-1.7, 0.4, 0.0));
   EXPECT_DOUBLE_EQ(b.height_min, -0.7);
   EXPECT_DOUBLE_EQ(b.height_max, 0.9);
-  // 5 + 5 + 4 entries with a 3-D point, on the POINTS2D lines.
-  ASSERT_EQ(b.observations.size(), 14u);
+  // 5 + 5 + 4 + 3 entries with a 3-D point, on the POINTS2D lines.
+  ASSERT_EQ(b.observations.size(), 17u);
   const std::string images = ReadTextFile(kFixture + "/images.txt");
   EXPECT_EQ(b.observations[0].line, LineContaining(images, "left.jpg") + 1);
   EXPECT_EQ(b.observations[13].line, LineContaining(images, "top.jpg") + 1);
@@ -444,8 +444,7 @@ TEST(ReadColmap, FixtureModel) {
   const std::string cameras_path = kFixture + "/cameras.txt";
   const int line7 = LineContaining(ReadTextFile(cameras_path), "7 SIMPLE_RADIAL");
   EXPECT_EQ(project.warnings, (std::vector<std::string>{
-                                  cameras_path + ":" + std::to_string(line7) + ": camera 7 is used by no image; dropped",
-                                  kFixture + "/images.txt: 1 image(s) observe no 3-D point"}));
+                                  cameras_path + ":" + std::to_string(line7) + ": camera 7 is used by no image; dropped"}));
   EXPECT_EQ(project.input_files.size(), 3u);
 }
 
@@ -479,9 +478,10 @@ TEST(ReadColmap, EachCameraModelMatchesColmapFormula) {
     for (double v : c.params) cameras << " " << Fmt(v);
     cameras << "\n";
     images << "4 " << Fmt(q[0]) << " " << Fmt(q[1]) << " " << Fmt(q[2]) << " " << Fmt(q[3]) << " " << Fmt(t[0])
-           << " " << Fmt(t[1]) << " " << Fmt(t[2]) << " 3 a.png\n\n";
+           << " " << Fmt(t[1]) << " " << Fmt(t[2]) << " 3 a.png\n100 200 1\n";
     const std::string folder = dir.File("m" + std::to_string(n++));
-    WriteModel(folder, {cameras.str(), images.str(), "# no points\n"});
+    // One observation (an image without any is refused).
+    WriteModel(folder, {cameras.str(), images.str(), "1 0 0 0 0 0 0 0 4 0\n"});
     const Project project = ReadColmap(folder);
     ASSERT_EQ(project.block.images.size(), 1u);
     const auto& chain = project.block.images[0].chain;
@@ -892,7 +892,8 @@ TEST(ReadColmap, BadInputsNameFileAndLine) {
        "POINTS2D entry 3 of image 1: POINT3D_ID (or -1): '-2' is not an id"},
       {File::kImages, "772.392 12", "772.392 99", "13.500 34.250",
        "image 1 POINT2D_IDX 3 refers to 3-D point 99, which points3D.txt does not have"},
-      {File::kImages, "far.jpg\n\n", "far.jpg\n", "far.jpg", "image 9: the POINTS2D line is missing (end of file)"},
+      {File::kImages, "far.jpg\n334.591 379.617 11 13.500 34.250 -1 282.232 248.054 12 453.558 252.559 13\n",
+       "far.jpg\n", "far.jpg", "image 9: the POINTS2D line is missing (end of file)"},
       {File::kImages, "left.jpg\n", "left.jpg\n# a comment\n", "# a comment",
        "expected the POINTS2D line of image 1 (line " + std::to_string(image1_points - 1) + "), got a comment"},
       // points3D.txt
@@ -960,6 +961,30 @@ TEST(ReadColmap, BadInputsNameFileAndLine) {
                           "cannot open the file"));
 }
 
+// Issue 11: an image without observations was kept (redundancy −7, σ NaN)
+// where the project reader refuses it. Refused at the image's line, with
+// the project reader's words; keypoints without a 3-D point (-1) do not
+// count.
+TEST(ReadColmap, AnImageWithoutObservationsIsRefusedAtItsLine) {
+  const std::string far_points =
+      "334.591 379.617 11 13.500 34.250 -1 282.232 248.054 12 453.558 252.559 13";
+  for (const std::string& points2d : {std::string(""), std::string("10.5 20.5 -1 30.5 40.5 -1")}) {
+    SCOPED_TRACE("POINTS2D '" + points2d + "'");
+    ModelText m = Fixture();
+    m.images = Edit(m.images, far_points, points2d);
+    // Image 9's observations leave the tracks too.
+    m.points = Edit(m.points, "0.00035 1 2 2 0 9 0", "0.00035 1 2 2 0");
+    m.points = Edit(m.points, "0.00035 1 3 2 2 9 2", "0.00035 1 3 2 2");
+    m.points = Edit(m.points, "0.00035 1 4 5 1 9 3", "0.00035 1 4 5 1");
+    ScopedTempDir dir;
+    WriteModel(dir.File("m"), m);
+    const int line = LineContaining(m.images, "far.jpg");
+    EXPECT_TRUE(ReadErrorAt([&] { ReadColmap(dir.File("m")); }, dir.File("m") + "/images.txt", line,
+                            "image '9' has no observations (its POINTS2D line, " +
+                                std::to_string(line + 1) + ", has no entry with a 3-D point)"));
+  }
+}
+
 // Accepted variations: fx = fy within 1e-9 (f their mean), a trailing slash,
 // CRLF line ends, comments between images, a rigs.txt (warned about).
 TEST(ReadColmap, AcceptedVariations) {
@@ -977,7 +1002,7 @@ TEST(ReadColmap, AcceptedVariations) {
   WriteTextFile(dir.File("m/rigs.txt"), "# rigs\n");
   const Project project = ReadColmap(dir.File("m/"));
   EXPECT_EQ(project.block.images.size(), 4u);
-  EXPECT_EQ(project.block.observations.size(), 14u);
+  EXPECT_EQ(project.block.observations.size(), 17u);
   EXPECT_DOUBLE_EQ(project.block.images[2].chain.F().params[FK::kC], 700.00000005);
   EXPECT_EQ(project.block.observations[5].line, LineContaining(m.images, "right.jpg") + 1);
   bool warned = false;

@@ -8,9 +8,9 @@ POINTS2D are printed with 3 decimals, so every observation is within
 0.0005 * sqrt(2) px of the exact projection.
 
 Contents: camera 1 OPENCV (images 1 and 2), camera 2 PINHOLE with fx = fy
-(images 5 and 9; image 9 observes nothing: its POINTS2D line is empty),
-camera 7 SIMPLE_RADIAL used by no image. Points 10..15; some POINTS2D
-entries have no 3-D point (-1).
+(images 5 and 9), camera 7 SIMPLE_RADIAL used by no image. Points 10..15; some
+POINTS2D entries have no 3-D point (-1). (Every image observes points:
+ReadColmap refuses an image without observations.)
 """
 import math
 import os
@@ -41,7 +41,7 @@ ENTRIES = {
     1: [10, None, 11, 12, 13, 14],
     2: [11, 10, 12, None, 14, 15],
     5: [None, 13, 14, 15, 10],
-    9: [],
+    9: [11, None, 12, 13],
 }
 COLOURS = {10: (255, 0, 0), 11: (0, 255, 0), 12: (0, 0, 255), 13: (128, 128, 128), 14: (10, 20, 30), 15: (1, 2, 3)}
 
