@@ -876,7 +876,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   struct PriorSource {
     std::string file;
     int line = 0;
-    bool from_priors_table = false;  // (GNSS rows on fixed centres: Adjust refuses them)
+    bool from_priors_table = false;  // (else a GNSS row: one line, three priors)
   };
   std::vector<PriorSource> prior_sources;  // parallel to block.param_priors
   // A centre given in X̄ becomes priors on F's centre in x through the start
@@ -1120,7 +1120,32 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   }
 
   // A prior on a parameter the adjustment keeps fixed would weigh nothing
-  // (Adjust refuses it): refused at its row, after fixed_images.
+  // (Adjust refuses it): refused at its row, after fixed_images. A GNSS row
+  // (three priors on one line) names the centre parameters that are fixed.
+  for (size_t k = 0; k < block.param_priors.size(); ++k) {
+    if (prior_sources[k].from_priors_table || prior_sources[k].file.empty()) continue;
+    std::string fixed;
+    size_t end = k;
+    for (; end < block.param_priors.size() && !prior_sources[end].from_priors_table &&
+           prior_sources[end].file == prior_sources[k].file &&
+           prior_sources[end].line == prior_sources[k].line;
+         ++end) {
+      const adjust::ParamPrior& prior = block.param_priors[end];
+      const adjust::Image& image = block.images[prior.image];
+      const models::TakingModel& model = *image.chain.F().model;
+      const models::ParamInfo& info = model.params_info()[model.ParamIndex(prior.param)];
+      if (!image.freedom.IsFree(prior.param, info.adjustable)) {
+        fixed += (fixed.empty() ? "" : " ") + prior.param;
+      }
+    }
+    if (!fixed.empty()) {
+      throw ReadError(prior_sources[k].file, prior_sources[k].line,
+                      "image '" + block.images[block.param_priors[k].image].id + "' is fixed in " +
+                          fixed + " (a \"fixed\" list or fixed_images names it): a GNSS prior on "
+                          "its projection centre would weigh nothing");
+    }
+    k = end - 1;
+  }
   for (size_t k = 0; k < block.param_priors.size(); ++k) {
     if (!prior_sources[k].from_priors_table) continue;
     const adjust::ParamPrior& prior = block.param_priors[k];

@@ -59,7 +59,7 @@ const char* const kJson = R"({
      "params": {"X0": 0, "Y0": 0, "Z0": 1000, "omega": 0, "phi": 0, "kappa": 0}},
     {"id": "2", "camera": "cam",
      "params": {"X0": 400, "Y0": 0, "Z0": 1000, "omega": 0, "phi": 0, "kappa": 0},
-     "fixed": ["Z0", "rotation"]}
+     "fixed": ["rotation"]}
   ],
   "points": "points.txt",
   "observations": "observations.txt",
@@ -282,7 +282,7 @@ TEST_F(AdjustmentInputs, FreeAndFixedListsAndAdjustmentSettings) {
   EXPECT_EQ(b.cameras[0].freedom.fixed, (std::vector<std::string>{"xp_H"}));
   EXPECT_TRUE(b.images[0].freedom.free.empty());
   EXPECT_TRUE(b.images[0].freedom.fixed.empty());
-  EXPECT_EQ(b.images[1].freedom.fixed, (std::vector<std::string>{"Z0", "rotation"}));
+  EXPECT_EQ(b.images[1].freedom.fixed, (std::vector<std::string>{"rotation"}));
   const adjust::AdjustOptions& o = p.adjust_options;
   EXPECT_EQ(o.residual, adjust::ResidualKind::kRigorous);
   EXPECT_EQ(o.linear_solver, "dense_schur");
@@ -307,9 +307,11 @@ TEST_F(AdjustmentInputs, FreeAndFixedListsAndAdjustmentSettings) {
 TEST_F(AdjustmentInputs, FixedImagesFixTheirExteriorOrientation) {
   json_ = Edit(kJson, "\"covariance\": false,",
                "\"covariance\": false,\n    \"fixed_images\": [\"1\"],");
+  // (Its GNSS row would weigh nothing on a fixed centre: refused, see below.)
+  tables_["gnss.txt"] = Edit(kGnss, "1 0.1 -0.1 1000.2 0.05 0.06 0.07\n", "");
   const adjust::Block b = Read().block;
   EXPECT_EQ(b.images[0].freedom.fixed, (std::vector<std::string>{"X0", "Y0", "Z0", "rotation"}));
-  EXPECT_EQ(b.images[1].freedom.fixed, (std::vector<std::string>{"Z0", "rotation"}));
+  EXPECT_EQ(b.images[1].freedom.fixed, (std::vector<std::string>{"rotation"}));
 }
 
 TEST_F(AdjustmentInputs, ObjectSystemFreedom) {
@@ -421,7 +423,7 @@ TEST_F(AdjustmentInputs, BadFreeAndFixedLists) {
                                "\"free\": [\"c\",\n \"focal\"]"),
                           "\"focal\"", "\"free\": no parameter named 'focal'"));
   // An image's list names the taking model's parameters (not the camera's G).
-  EXPECT_TRUE(JsonFailsAt(Edit(kJson, "\"fixed\": [\"Z0\", \"rotation\"]", "\"fixed\": [\"k1\"]"),
+  EXPECT_TRUE(JsonFailsAt(Edit(kJson, "\"fixed\": [\"rotation\"]", "\"fixed\": [\"k1\"]"),
                           "\"fixed\": [\"k1\"]", "\"fixed\": no parameter named 'k1'"));
   EXPECT_TRUE(JsonFailsAt(Edit(kJson, "\"fixed\": [\"xp_H\"]", "\"fixed\": \"xp_H\""),
                           "\"fixed\": \"xp_H\"", "\"fixed\" must be a list of names"));
@@ -477,8 +479,8 @@ const char* const kImage3 =
 
 TEST_F(AdjustmentInputs, ImageWithoutObservationsNamesTheImage) {
   const std::string j =
-      Edit(kJson, "     \"fixed\": [\"Z0\", \"rotation\"]}\n",
-           "     \"fixed\": [\"Z0\", \"rotation\"]},\n"
+      Edit(kJson, "     \"fixed\": [\"rotation\"]}\n",
+           "     \"fixed\": [\"rotation\"]},\n"
            "    {\"id\": \"3\", \"camera\": \"cam\",\n" +
                std::string(kImage3));
   // The message names the image; the line is that image's entry.
@@ -506,8 +508,8 @@ TEST_F(AdjustmentInputs, ImageWithoutObservationsInAnImageTable) {
 // once is left without observations too: the same error, not a block with an
 // unobserved (undetermined) image.
 TEST_F(AdjustmentInputs, ImageLeftWithoutObservationsByTheDropIsAnError) {
-  json_ = Edit(kJson, "     \"fixed\": [\"Z0\", \"rotation\"]}\n",
-               "     \"fixed\": [\"Z0\", \"rotation\"]},\n"
+  json_ = Edit(kJson, "     \"fixed\": [\"rotation\"]}\n",
+               "     \"fixed\": [\"rotation\"]},\n"
                "    {\"id\": \"3\", \"camera\": \"cam\",\n" +
                    std::string(kImage3));
   tables_["observations.txt"] = std::string(kObservations) + "3 D 1.0 2.0\n";
@@ -621,13 +623,27 @@ TEST_F(AdjustmentInputs, BadPriorRows) {
   EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 yp_H 0 0.001\n", "1 yp_H",
                            "fixed by default: free it in the camera's \"free\" list"));
   tables_["gnss.txt"] = Edit(kGnss, "2 400.0 0.0 999.9 0.05 0.05 0.1\n", "");
+  json_ = Edit(json_, "\"fixed\": [\"rotation\"]", "\"fixed\": [\"Z0\", \"rotation\"]");
   EXPECT_TRUE(TableFailsAt("priors.txt", ok + "2 X0 400 1\n2 Y0 0 1\n2 Z0 1000 1\n", "2 Z0",
                            "image '2': a prior on 'Z0', which the adjustment keeps fixed"));
+  json_ = Edit(json_, "\"fixed\": [\"Z0\", \"rotation\"]", "\"fixed\": [\"rotation\"]");
   json_ = Edit(json_, "\"covariance\": false,", "\"covariance\": false,\n    \"fixed_images\": [\"1\"],");
   tables_["gnss.txt"] = Edit(kGnss, "1 0.1 -0.1 1000.2 0.05 0.06 0.07\n", "");
   EXPECT_TRUE(TableFailsAt("priors.txt", ok + "1 X0 0 1\n1 Y0 0 1\n1 Z0 1000 1\n", "1 X0",
                            "image '1': a prior on 'X0', which the adjustment keeps fixed (a \"fixed\" "
                            "list or fixed_images names it)"));
+}
+
+// Issue 11: a GNSS prior on a fixed image was refused by the adjustment
+// without naming the gnss.txt row. Refused at the row, naming the fixed
+// centre parameters.
+TEST_F(AdjustmentInputs, GnssRowOnAFixedCentreIsRefusedAtItsRow) {
+  json_ = Edit(kJson, "\"covariance\": false,", "\"covariance\": false,\n    \"fixed_images\": [\"1\"],");
+  EXPECT_TRUE(TableFailsAt("gnss.txt", kGnss, "1 0.1 -0.1",
+                           "image '1' is fixed in X0 Y0 Z0 (a \"fixed\" list or fixed_images names "
+                           "it): a GNSS prior on its projection centre would weigh nothing"));
+  json_ = Edit(kJson, "\"fixed\": [\"rotation\"]", "\"fixed\": [\"Z0\", \"rotation\"]");
+  EXPECT_TRUE(TableFailsAt("gnss.txt", kGnss, "2 400.0", "image '2' is fixed in Z0 ("));
 }
 
 TEST_F(AdjustmentInputs, CentrePriorsComeAsTriplesAndNotBesideAGnssRow) {
