@@ -670,6 +670,18 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       if (!F.model) fail("image '" + s.id + "': " + why);
     }
     F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given);
+    if (IsRpcModel(*cam.F) && s.rpc_file.empty()) {
+      // RPC numbers given in "params" get the physical checks of an RPC file.
+      for (int k = 0; k < 10; ++k) {
+        const int q = models::RpcKernel::kLineOff + k;
+        const std::string& name = cam.F->params_info()[q].name;
+        std::string why;
+        if (!CheckRpcScalar(k, F.params[q], &why)) {
+          doc.Fail((s.given.count(name) ? s.ptr : cam.ptr) + "/params/" + name,
+                   "image '" + s.id + "': " + name + " " + why);
+        }
+      }
+    }
     std::vector<models::Stage<models::ImageCorrection>> G;
     for (size_t g = 0; g < cam.G.size(); ++g) {
       GivenParams given = cam.G_given[g];

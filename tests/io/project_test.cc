@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include <GeographicLib/Geocentric.hpp>
@@ -921,6 +922,31 @@ TEST_F(RpcProject, Errors) {
   EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "rpcfile"),
                           "unknown image key \"rpcfile\" (known: id, camera, params, free, fixed, "
                           "rpc_file, model_data)"));
+}
+
+// Issue 11: RPC numbers out of their physical range were accepted. Given
+// in "params" instead of a file, they get the same checks, at their line.
+TEST_F(RpcProject, InlineRpcNumbersGetThePhysicalChecksOfAnRpcFile) {
+  const std::vector<double> v = RpcModelParams(ReadRpcFile(RpcData("synthetic_a_RPC.TXT")));
+  const models::RpcModel model;
+  auto write = [&](const std::string& bad_name, double bad_value) {
+    std::ostringstream params;
+    params.precision(17);
+    for (int q = models::RpcKernel::kNumBiasParams; q < models::RpcKernel::kNumParams; ++q) {
+      const std::string& name = model.params_info()[q].name;
+      params << (q == models::RpcKernel::kNumBiasParams ? "" : ",\n") << "       \"" << name
+             << "\": " << (name == bad_name ? bad_value : v[q]);
+    }
+    return Write(R"({"id": "wv", "model": "rpc", "unit": "px"})",
+                 "    {\"id\": \"a\", \"camera\": \"wv\",\n     \"params\": {\n" + params.str() + "}}");
+  };
+  EXPECT_EQ(ReadProject(write("", 0.0)).block.images.size(), 1u);
+  std::string p = write("HEIGHT_SCALE", -750.0);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"HEIGHT_SCALE\""),
+                          "image 'a': HEIGHT_SCALE must lie in (0, 100 km] (m), got -750"));
+  p = write("LAT_OFF", 200.0);
+  EXPECT_TRUE(ReadErrorAt([&] { ReadProject(p); }, p, LineContaining(text_, "\"LAT_OFF\""),
+                          "image 'a': LAT_OFF must lie in [-90, 90] (degrees), got 200"));
 }
 
 // The image table stays frame-only: an RPC camera's tabulated image has no
