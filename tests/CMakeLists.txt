@@ -458,6 +458,7 @@ uniat_cli_files_test(adjust_image_without_observations
          "STDERR_REGEX_1=^uniat: [^\n]*/bad_image_without_observations/(project\\.json|images\\.txt):[0-9]+: image '999' has no observations\n$"
   ARGS adjust "${UNIAT_CLI_OUT}/bad_image_without_observations/project.json"
        "--out=${UNIAT_CLI_OUT}/keep_image_without_observations")
+include(cli/readers.cmake)
 
 # --- plugins (docs/PLUGINS.md): test libraries, the fisheye block, the walkthrough
 add_subdirectory(plugins)

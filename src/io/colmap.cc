@@ -555,6 +555,21 @@ Project ReadColmap(const std::string& folder, std::vector<std::string>* image_na
     if (c.model->radial > 0 || c.model->tangential) {
       const double f2 = c.f * c.f;
       G.push_back({brown, {c.cx, -c.cy, c.k1 / f2, c.k2 / (f2 * f2), 0.0, c.p2 / c.f, -c.p1 / c.f}});
+      // Finite numbers can still make no camera (f = 1e-300: k1/f² = inf).
+      for (const double x : G[0].params) {
+        if (!std::isfinite(x)) {
+          std::ostringstream m;
+          m << "camera " << c.id << ": its distortion divided by f (k1/f², k2/f⁴, p/f) is not finite (f = "
+            << c.f << ")";
+          throw ReadError(cameras_path, c.line, m.str());
+        }
+      }
+    }
+    for (const double x : p) {
+      if (!std::isfinite(x)) {
+        throw ReadError(images_path, im.line, "image " + std::to_string(im.id) +
+                                                  ": its pose gives no finite projection centre");
+      }
     }
     adjust::Image image;
     image.id = std::to_string(im.id);

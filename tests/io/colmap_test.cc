@@ -870,6 +870,8 @@ TEST(ReadColmap, BadInputsNameFileAndLine) {
       {File::kCameras, "1920 1080", "1920 -1080", "1 OPENCV", "HEIGHT: '-1080' is not a positive integer"},
       {File::kCameras, "1920 1080", "1920 1080.5", "1 OPENCV", "HEIGHT: '1080.5' is not a positive integer"},
       {File::kCameras, "500.0 320.0", "-500.0 320.0", "7 SIMPLE", "the focal length must be > 0"},
+      {File::kCameras, "1500.0 1500.0", "1e-300 1e-300", "1 OPENCV",
+       "camera 1: its distortion divided by f (k1/f², k2/f⁴, p/f) is not finite (f = 1e-300)"},
       // images.txt
       {File::kImages, " 1 left.jpg", " 1", "8.602325267042627 1",
        "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME', got 9 field(s)"},
