@@ -29,6 +29,28 @@ find_package(GeographicLib 2.1 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# A fuzzing build (`make fuzz`, build-fuzz/): clang, the libraries the readers
+# need (models, adjust, io) with -fsanitize=fuzzer-no-link,address,undefined
+# and the libFuzzer targets of fuzz/; nothing else (apps, tests, plugins and
+# benchmarks are not built).
+option(UNIAT_FUZZ "Build only the reader libraries and the libFuzzer targets (clang)" OFF)
+if(UNIAT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "UNIAT_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not "
+                        "${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # -O1 and line tables keep the build cheap and the stacks readable;
+  # assertions stay on (Eigen's bounds checks); UBSan aborts, so libFuzzer
+  # keeps its input as a crash.
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -gline-tables-only")
+  add_compile_options(-fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(src)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps)
 include(cmake/uniatInstall.cmake)  # install rules, find_package(uniat), ENABLE_EXPORTS of uniat

@@ -14,6 +14,8 @@ packages=(
   libgtest-dev          # GoogleTest 1.12 (no gmock)
   libbenchmark-dev      # Google Benchmark
   nlohmann-json3-dev
+  clang                 # clang 14, for the fuzzing build (make fuzz, build-fuzz/)
+  libclang-rt-14-dev    # its compiler-rt: libFuzzer (-fsanitize=fuzzer), ASan, UBSan
 )
 
 source "$(dirname "$0")/apt-install-missing.sh"
