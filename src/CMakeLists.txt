@@ -68,6 +68,8 @@ add_library(uniat_io
   io/output_set.cc
   io/json_document.cc
   io/text_table.cc
+  io/text_util.cc
+  io/xml.cc
   io/project.cc
   io/report.cc
   io/project_writer.cc

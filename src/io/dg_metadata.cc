@@ -10,133 +10,16 @@
 #include <sstream>
 
 #include "io/read_error.h"
+#include "io/text_util.h"
+#include "io/xml.h"
 
 namespace uniat::io {
 namespace {
 
-// A small XML tree: element name, direct text, start line, children. Enough
-// for the <isd> metadata (no DTD, no entities, attributes skipped).
-struct Element {
-  std::string name, text;
-  int line = 0;
-  std::vector<std::unique_ptr<Element>> children;
+// A finite number (TryNumber accepts inf and nan).
+bool TryFinite(const std::string& t, double* v) { return TryNumber(t, v) && std::isfinite(*v); }
 
-  const Element* Child(const std::string& n) const {
-    for (const auto& c : children) {
-      if (c->name == n) return c.get();
-    }
-    return nullptr;
-  }
-  std::vector<const Element*> All(const std::string& n) const {
-    std::vector<const Element*> out;
-    for (const auto& c : children) {
-      if (c->name == n) out.push_back(c.get());
-    }
-    return out;
-  }
-};
-
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
-// An <isd> nests 6 elements deep.
-constexpr size_t kMaxDepth = 256;
-
-std::unique_ptr<Element> ParseXml(const std::string& s, const std::string& path) {
-  std::unique_ptr<Element> root;
-  std::vector<Element*> stack;
-  int line = 1;
-  size_t pos = 0;
-  auto advance = [&](size_t end) {
-    for (; pos < end && pos < s.size(); ++pos) {
-      if (s[pos] == '\n') ++line;
-    }
-  };
-  while (pos < s.size()) {
-    if (s[pos] != '<') {
-      const size_t end = std::min(s.find('<', pos), s.size());
-      if (!stack.empty()) {
-        stack.back()->text += s.substr(pos, end - pos);
-      } else if (!Trim(s.substr(pos, end - pos)).empty()) {
-        throw ReadError(path, line, "text outside the root element");
-      }
-      advance(end);
-      continue;
-    }
-    const int tag_line = line;
-    if (s.compare(pos, 4, "<!--") == 0 || s.compare(pos, 2, "<?") == 0 ||
-        s.compare(pos, 2, "<!") == 0) {
-      const char* marker = s.compare(pos, 4, "<!--") == 0 ? "-->" : (s[pos + 1] == '?' ? "?>" : ">");
-      const size_t end = s.find(marker, pos + 2);
-      if (end == std::string::npos) throw ReadError(path, tag_line, "unterminated markup");
-      advance(end + std::char_traits<char>::length(marker));
-      continue;
-    }
-    const size_t close = s.find('>', pos);
-    if (close == std::string::npos) throw ReadError(path, tag_line, "unterminated tag");
-    if (s[pos + 1] == '/') {
-      const std::string name = Trim(s.substr(pos + 2, close - pos - 2));
-      if (stack.empty()) throw ReadError(path, tag_line, "end tag </" + name + "> without a start tag");
-      if (stack.back()->name != name) {
-        throw ReadError(path, tag_line, "end tag </" + name + "> does not match <" +
-                                            stack.back()->name + "> of line " +
-                                            std::to_string(stack.back()->line));
-      }
-      stack.pop_back();
-      advance(close + 1);
-      continue;
-    }
-    size_t i = pos + 1;
-    while (i < close && !std::isspace(static_cast<unsigned char>(s[i])) && s[i] != '/') ++i;
-    const std::string name = s.substr(pos + 1, i - pos - 1);
-    if (name.empty()) throw ReadError(path, tag_line, "malformed tag");
-    const bool self_closing = s[close - 1] == '/';
-    auto e = std::make_unique<Element>();
-    e->name = name;
-    e->line = tag_line;
-    Element* raw = e.get();
-    if (stack.empty()) {
-      if (root) throw ReadError(path, tag_line, "a second root element <" + name + ">");
-      root = std::move(e);
-    } else {
-      stack.back()->children.push_back(std::move(e));
-    }
-    if (!self_closing) {
-      // The tree is freed recursively: bounded here.
-      if (stack.size() >= kMaxDepth) {
-        throw ReadError(path, tag_line, "nesting deeper than " + std::to_string(kMaxDepth) + " elements");
-      }
-      stack.push_back(raw);
-    }
-    advance(close + 1);
-  }
-  if (!stack.empty()) {
-    throw ReadError(path, stack.back()->line,
-                    "<" + stack.back()->name + "> is not closed before the end of the file");
-  }
-  if (!root) throw ReadError(path, 0, "no XML element");
-  return root;
-}
-
-bool TryNumber(const std::string& t, double* v) {
-  if (t.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  *v = std::strtod(t.c_str(), &end);
-  return end != t.c_str() && *end == '\0' && errno != ERANGE && std::isfinite(*v);
-}
-
-std::vector<std::string> Split(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> out;
-  std::string t;
-  while (in >> t) out.push_back(t);
-  return out;
-}
+using Element = XmlElement;
 
 class Reader {
  public:
@@ -152,7 +35,7 @@ class Reader {
   double Number(const Element& e) const {
     const std::string t = Trim(e.text);
     double v;
-    if (!TryNumber(t, &v)) {
+    if (!TryFinite(t, &v)) {
       throw ReadError(path_, e.line, "<" + e.name + ">: '" + t + "' is not a finite number");
     }
     return v;
@@ -180,7 +63,7 @@ class Reader {
     }
     std::vector<double> v(count);
     for (size_t k = 0; k < count; ++k) {
-      if (!TryNumber(tokens[k], &v[k])) {
+      if (!TryFinite(tokens[k], &v[k])) {
         throw ReadError(path_, e.line, "<" + e.name + ">: value " + std::to_string(k + 1) +
                                            " '" + tokens[k] + "' is not a finite number");
       }
@@ -237,30 +120,21 @@ bool DgSecondsBetween(const std::string& reference, const std::string& time, dou
   return true;
 }
 
-DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
-  const std::unique_ptr<Element> root = ParseXml(text, path);
-  Reader r(path);
-  if (root->name != "isd") {
-    throw ReadError(path, root->line, "not DigitalGlobe/Maxar metadata: root element <" +
-                                          root->name + ">, expected <isd>");
+namespace {
+
+// The first child named BAND_* of `parent`, or nullptr.
+const Element* FirstBand(const Element& parent) {
+  for (const auto& c : parent.children) {
+    if (c->name.rfind("BAND_", 0) == 0) return c.get();
   }
-  DgMetadata dg;
-  dg.source = path;
-  const Element& imd = r.Required(*root, "IMD");
-  dg.num_rows = r.Integer(imd, "NUMROWS");
-  dg.num_columns = r.Integer(imd, "NUMCOLUMNS");
-  if (dg.num_rows <= 0 || dg.num_columns <= 0) {
-    throw ReadError(path, r.Required(imd, "NUMROWS").line, "image size must be > 0");
-  }
-  if (const Element* desc = imd.Child("IMAGEDESCRIPTOR")) dg.image_descriptor = Trim(desc->text);
-  // Corners: the first BAND_* block.
-  const Element* band = nullptr;
-  for (const auto& c : imd.children) {
-    if (c->name.rfind("BAND_", 0) == 0) {
-      band = c.get();
-      break;
-    }
-  }
+  return nullptr;
+}
+
+// <IMD>'s corners: the first BAND_* block, latitudes and longitudes checked.
+void ReadCorners(const Reader& r, const Element& imd, DgMetadata* out) {
+  const std::string& path = r.path();
+  DgMetadata& dg = *out;
+  const Element* band = FirstBand(imd);
   if (band == nullptr) throw ReadError(path, imd.line, "<IMD> has no BAND_* block (corners)");
   dg.corner_band = band->name;
   const char* corner_names[4] = {"UL", "UR", "LR", "LL"};
@@ -283,6 +157,14 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
       dg.corners[k].has_height = true;
     }
   }
+}
+
+// <IMD><IMAGE>: satellite, first line time, line rate and the TLC knots
+// (lines and times increasing; two knots from the average rate where fewer
+// are given).
+void ReadImageTiming(const Reader& r, const Element& imd, DgMetadata* out) {
+  const std::string& path = r.path();
+  DgMetadata& dg = *out;
   const Element& image = r.Required(imd, "IMAGE");
   dg.satellite_id = r.Text(image, "SATID");
   const Element& first_line = r.Required(image, "FIRSTLINETIME");
@@ -317,24 +199,18 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
     const Eigen::Vector2d k0 = dg.tlc.empty() ? Eigen::Vector2d(0.0, 0.0) : dg.tlc[0];
     dg.tlc = {k0, Eigen::Vector2d(k0[0] + dg.num_rows, k0[1] + dg.num_rows / dg.line_rate_hz)};
   }
+}
 
-  auto where_missing = [&](const char* block, const char* what) {
-    std::string why = std::string("<isd> has no <") + block + "> block (" + what + ")";
-    if (!dg.image_descriptor.empty()) {
-      why += "; IMAGEDESCRIPTOR " + dg.image_descriptor +
-             " (a map-projected product carries no rigorous sensor model)";
-    }
-    return ReadError(path, root->line, why);
-  };
-  // EPH
-  const Element* eph = root->Child("EPH");
-  if (eph == nullptr) throw where_missing("EPH", "ephemeris");
-  dg.eph_start_s = r.Time(r.Required(*eph, "STARTTIME"), dg.first_line_time_utc);
-  dg.eph_interval_s = r.Number(*eph, "TIMEINTERVAL");
+// <EPH>: start, interval and the positions and velocities (each an orbit).
+void ReadEphemeris(const Reader& r, const Element& eph, DgMetadata* out) {
+  const std::string& path = r.path();
+  DgMetadata& dg = *out;
+  dg.eph_start_s = r.Time(r.Required(eph, "STARTTIME"), dg.first_line_time_utc);
+  dg.eph_interval_s = r.Number(eph, "TIMEINTERVAL");
   if (!(dg.eph_interval_s > 0.0)) {
-    throw ReadError(path, r.Required(*eph, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
+    throw ReadError(path, r.Required(eph, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
   }
-  const Element& eph_list = r.Required(*eph, "EPHEMLISTList");
+  const Element& eph_list = r.Required(eph, "EPHEMLISTList");
   for (const Element* row : eph_list.All("EPHEMLIST")) {
     const std::vector<double> v = r.Row(*row, 13);
     if (v[0] != static_cast<double>(dg.positions_m.size() + 1)) {
@@ -360,22 +236,25 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
     dg.positions_m.push_back(position);
     dg.velocities_m_s.push_back(velocity);
   }
-  const int num_eph = r.Integer(*eph, "NUMPOINTS");
+  const int num_eph = r.Integer(eph, "NUMPOINTS");
   if (num_eph != static_cast<int>(dg.positions_m.size())) {
-    throw ReadError(path, r.Required(*eph, "NUMPOINTS").line,
+    throw ReadError(path, r.Required(eph, "NUMPOINTS").line,
                     "<NUMPOINTS> is " + std::to_string(num_eph) + " but " +
                         std::to_string(dg.positions_m.size()) + " <EPHEMLIST> given");
   }
   if (dg.positions_m.size() < 2) throw ReadError(path, eph_list.line, "fewer than 2 <EPHEMLIST>");
-  // ATT
-  const Element* att = root->Child("ATT");
-  if (att == nullptr) throw where_missing("ATT", "attitude");
-  dg.att_start_s = r.Time(r.Required(*att, "STARTTIME"), dg.first_line_time_utc);
-  dg.att_interval_s = r.Number(*att, "TIMEINTERVAL");
+}
+
+// <ATT>: start, interval and the unit quaternions.
+void ReadAttitude(const Reader& r, const Element& att, DgMetadata* out) {
+  const std::string& path = r.path();
+  DgMetadata& dg = *out;
+  dg.att_start_s = r.Time(r.Required(att, "STARTTIME"), dg.first_line_time_utc);
+  dg.att_interval_s = r.Number(att, "TIMEINTERVAL");
   if (!(dg.att_interval_s > 0.0)) {
-    throw ReadError(path, r.Required(*att, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
+    throw ReadError(path, r.Required(att, "TIMEINTERVAL").line, "<TIMEINTERVAL> must be > 0");
   }
-  const Element& att_list = r.Required(*att, "ATTLISTList");
+  const Element& att_list = r.Required(att, "ATTLISTList");
   for (const Element* row : att_list.All("ATTLIST")) {
     const std::vector<double> v = r.Row(*row, 15);
     if (v[0] != static_cast<double>(dg.quaternions.size() + 1)) {
@@ -390,16 +269,21 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
     }
     dg.quaternions.push_back(q);
   }
-  const int num_att = r.Integer(*att, "NUMPOINTS");
+  const int num_att = r.Integer(att, "NUMPOINTS");
   if (num_att != static_cast<int>(dg.quaternions.size())) {
-    throw ReadError(path, r.Required(*att, "NUMPOINTS").line,
+    throw ReadError(path, r.Required(att, "NUMPOINTS").line,
                     "<NUMPOINTS> is " + std::to_string(num_att) + " but " +
                         std::to_string(dg.quaternions.size()) + " <ATTLIST> given");
   }
   if (dg.quaternions.size() < 4) throw ReadError(path, att_list.line, "fewer than 4 <ATTLIST>");
-  // GEO
-  const Element* geo = root->Child("GEO");
-  if (geo == nullptr) throw where_missing("GEO", "camera geometry");
+}
+
+// <GEO>: principal distance, camera position and attitude in the body, and
+// the one detector array.
+void ReadCameraGeometry(const Reader& r, const Element& geo_element, DgMetadata* out) {
+  const std::string& path = r.path();
+  DgMetadata& dg = *out;
+  const Element* geo = &geo_element;
   dg.principal_distance_mm = r.Number(r.Required(*geo, "PRINCIPAL_DISTANCE"), "PD");
   if (!(dg.principal_distance_mm > 0.0)) {
     throw ReadError(path, r.Required(*geo, "PRINCIPAL_DISTANCE").line, "<PD> must be > 0");
@@ -419,13 +303,7 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
     dg.optical_polyorder = r.Integer(*od, "POLYORDER");
   }
   const Element& mounting = r.Required(*geo, "DETECTOR_MOUNTING");
-  const Element* mband = nullptr;
-  for (const auto& c : mounting.children) {
-    if (c->name.rfind("BAND_", 0) == 0) {
-      mband = c.get();
-      break;
-    }
-  }
+  const Element* mband = FirstBand(mounting);
   if (mband == nullptr) throw ReadError(path, mounting.line, "<DETECTOR_MOUNTING> has no BAND_*");
   const std::vector<const Element*> arrays = mband->All("DETECTOR_ARRAY");
   if (arrays.empty()) throw ReadError(path, mband->line, "<" + mband->name + "> has no <DETECTOR_ARRAY>");
@@ -441,8 +319,11 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
   if (!(dg.detector_pitch_mm > 0.0)) {
     throw ReadError(path, r.Required(det, "DETPITCH").line, "<DETPITCH> must be > 0");
   }
-  // TIL (optional)
-  if (const Element* til = root->Child("TIL")) {
+}
+
+// <TIL> (optional): the image's tiles.
+void ReadTiles(const Reader& r, const Element& root, DgMetadata* out) {
+  if (const Element* til = root.Child("TIL")) {
     for (const Element* tile : til->All("TILE")) {
       DgTile t;
       t.filename = r.Text(*tile, "FILENAME");
@@ -450,9 +331,45 @@ DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
       t.ul_col = r.Integer(*tile, "ULCOLOFFSET");
       t.lr_row = r.Integer(*tile, "LRROWOFFSET");
       t.lr_col = r.Integer(*tile, "LRCOLOFFSET");
-      dg.tiles.push_back(t);
+      out->tiles.push_back(t);
     }
   }
+}
+
+}  // namespace
+
+DgMetadata ParseDgMetadata(const std::string& text, const std::string& path) {
+  const std::unique_ptr<Element> root = ParseXml(text, path);
+  Reader r(path);
+  if (root->name != "isd") {
+    throw ReadError(path, root->line, "not DigitalGlobe/Maxar metadata: root element <" +
+                                          root->name + ">, expected <isd>");
+  }
+  DgMetadata dg;
+  dg.source = path;
+  const Element& imd = r.Required(*root, "IMD");
+  dg.num_rows = r.Integer(imd, "NUMROWS");
+  dg.num_columns = r.Integer(imd, "NUMCOLUMNS");
+  if (dg.num_rows <= 0 || dg.num_columns <= 0) {
+    throw ReadError(path, r.Required(imd, "NUMROWS").line, "image size must be > 0");
+  }
+  if (const Element* desc = imd.Child("IMAGEDESCRIPTOR")) dg.image_descriptor = Trim(desc->text);
+  ReadCorners(r, imd, &dg);
+  ReadImageTiming(r, imd, &dg);
+  // The rigorous model's blocks; a map-projected product has none of them.
+  auto required_block = [&](const char* block, const char* what) -> const Element& {
+    if (const Element* e = root->Child(block)) return *e;
+    std::string why = std::string("<isd> has no <") + block + "> block (" + what + ")";
+    if (!dg.image_descriptor.empty()) {
+      why += "; IMAGEDESCRIPTOR " + dg.image_descriptor +
+             " (a map-projected product carries no rigorous sensor model)";
+    }
+    throw ReadError(path, root->line, why);
+  };
+  ReadEphemeris(r, required_block("EPH", "ephemeris"), &dg);
+  ReadAttitude(r, required_block("ATT", "attitude"), &dg);
+  ReadCameraGeometry(r, required_block("GEO", "camera geometry"), &dg);
+  ReadTiles(r, *root, &dg);
   return dg;
 }
 
