@@ -92,6 +92,126 @@ bool IsExactTable(const ImageChain& chain, const SegmentTable& table) {
          !table.segment(0).has_xi_quad && chain.IsAffineU();
 }
 
+namespace {
+
+// The solver evaluates each observation about once per iteration value-only
+// and once with Jacobians: `pairs` of evaluations.
+double EvaluationPairs(int observations, const EvaluationChoiceOptions& options) {
+  return static_cast<double>(std::max(observations, 1)) * std::max(1, options.expected_iterations);
+}
+
+// The chain's cost, both halves (value; value with the Jacobians the
+// residual needs), timed at `samples` or taken from options.timed_like.
+void TimeChain(const ImageChain& chain, const std::vector<Eigen::Vector3d>& samples,
+               const EvaluationChoiceOptions& options, EvaluationChoice* choice) {
+  const EvaluationChoice* like = options.timed_like;
+  if (like != nullptr && like->direct_ns > 0.0) {
+    choice->direct_ns = like->direct_ns;
+    choice->direct_jacobian_ns = like->direct_jacobian_ns;
+    return;
+  }
+  choice->direct_ns = NanosecondsPerCall(
+      samples, options.timing_repeats,
+      [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
+  choice->direct_jacobian_ns = NanosecondsPerCall(
+      samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+        IdealDerivatives d;
+        Eigen::Matrix2d G_xp;
+        if (chain.EvaluateIdeal(X, Order::kFirst, &d)) {
+          chain.EvaluateCorrection(d.xp, xpk, &G_xp, nullptr);
+        }
+      });
+}
+
+// The most segments a table can have and still pay, from the chain's cost:
+// a segment costs ~3 chain evaluations per sample to build and ~16 per
+// refresh; each table evaluation at least kLookupFloor_ns; a table of n
+// segments can pay only if
+//   2·kLookupFloor_ns + n·segment_cost / pairs < t_value + t_jacobian.
+int SegmentsThatCanPay(const EvaluationChoice& choice, double pairs,
+                       const EvaluationChoiceOptions& options) {
+  constexpr double kLookupFloor_ns = 20.0;
+  const int iterations = std::max(1, options.expected_iterations);
+  const double samples_per_segment = 27.0 + options.table.random_samples;
+  const double saving_ns = choice.direct_ns + choice.direct_jacobian_ns - 2.0 * kLookupFloor_ns;
+  // Per segment: its build (~3 chain evaluations per sample) and a refresh
+  // per iteration (a re-formed centre and the 27 grid points, F alone where
+  // U is kept: about half a chain evaluation each).
+  const double segment_cost_ns = (3.0 * samples_per_segment + iterations * (3.0 + 13.5)) *
+                                 std::max(choice.direct_ns, 1e-3);
+  const double budget = pairs * saving_ns / segment_cost_ns;
+  return static_cast<int>(std::clamp(budget, 1.0, 1e9));
+}
+
+// The table's cost, both halves as the universal residual pays them (the
+// form's value and ∂x'/∂X̄, G, and the parameter Jacobian at the point:
+// TaylorSegment::IdealParamJacobian, F at the tabulated τ or F alone where U
+// is fixed), and one refresh; or taken from options.timed_like. `built` is
+// refreshed twice (at the same parameters: the same segments).
+void TimeTable(const ImageChain& chain, const std::vector<Eigen::Vector3d>& samples,
+               const EvaluationChoiceOptions& options, const SegmentTableOptions& table_options,
+               SegmentTable* built, EvaluationChoice* choice) {
+  const EvaluationChoice* like = options.timed_like;
+  if (like != nullptr && like->table_ns > 0.0 && like->segments > 0) {
+    choice->table_ns = like->table_ns;
+    choice->table_jacobian_ns = like->table_jacobian_ns;
+    choice->refresh_seconds = like->refresh_seconds * built->num_segments() / like->segments;
+    return;
+  }
+  const SegmentTable& table = *built;
+  choice->table_ns = NanosecondsPerCall(samples, options.timing_repeats,
+                                        [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+                                          Eigen::Vector2d xp;
+                                          if (table.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
+                                        });
+  choice->table_jacobian_ns = NanosecondsPerCall(
+      samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
+        const TaylorSegment& segment = table.Find(X);
+        Eigen::Vector2d xp;
+        Eigen::Matrix<double, 2, 3> J_form;
+        Eigen::Matrix2d G_xp;
+        ChainParamJacobian<2> J_p;
+        if (segment.EvaluateWithJacobian(X, &xp, &J_form) &&
+            chain.EvaluateCorrection(xp, xpk, &G_xp, nullptr)) {
+          segment.IdealParamJacobian(chain, X, options.u_fixed, &J_p);
+        }
+      });
+  // The first refresh also keeps U at the grid points; the second is what
+  // each iteration pays — through U again where the residual's U is not
+  // fixed (its parameters move, or it takes the viewpoint). A table that
+  // cannot be refreshed is built anew at every iteration.
+  bool refreshed = built->Refresh(chain, table_options);
+  const auto refresh_start = Clock::now();
+  refreshed = refreshed && built->Refresh(chain, table_options, /*reuse_U=*/options.u_fixed);
+  choice->refresh_seconds = refreshed ? Seconds(refresh_start) : choice->build_seconds;
+}
+
+// Table or chain, whichever costs less per pair of evaluations, the build
+// and one refresh per iteration spread over the observations; says why.
+void ChooseCheaper(const Box& box, double pairs, const EvaluationChoiceOptions& options,
+                   SegmentTable* built, SegmentTable* table, EvaluationChoice* choice) {
+  const int iterations = std::max(1, options.expected_iterations);
+  const double build_ns = 1e9 * (choice->build_seconds + iterations * choice->refresh_seconds);
+  const double table_cost_ns = choice->table_ns + choice->table_jacobian_ns + build_ns / pairs;
+  const double direct_cost_ns = choice->direct_ns + choice->direct_jacobian_ns;
+  if (table_cost_ns < direct_cost_ns) {
+    choice->table = true;
+    choice->reason = Format("table %.0f + %.0f ns + build/refreshes %.0f ns", choice->table_ns,
+                            choice->table_jacobian_ns, build_ns / pairs) +
+                     Format(" < chain %.0f + %.0f ns (value + Jacobians)", choice->direct_ns,
+                            choice->direct_jacobian_ns);
+    *table = std::move(*built);
+  } else {
+    choice->reason = Format("chain %.0f + %.0f ns <= table %.0f", choice->direct_ns,
+                            choice->direct_jacobian_ns, choice->table_ns) +
+                     Format(" + %.0f ns + build/refreshes %.0f ns (value + Jacobians): direct",
+                            choice->table_jacobian_ns, build_ns / pairs);
+    *table = SegmentTable::Direct(box);
+  }
+}
+
+}  // namespace
+
 bool ChooseEvaluation(const ImageChain& chain, const Box& box,
                       const std::vector<Eigen::Vector3d>& points, int observations,
                       const EvaluationChoiceOptions& options, SegmentTable* table,
@@ -103,49 +223,16 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
     choice->reason = "direct evaluation requested";
     return true;
   }
+  const double pairs = EvaluationPairs(observations, options);
   SegmentTableOptions table_options = options.table;
   std::vector<Eigen::Vector3d> samples;
-  const EvaluationChoice* like = options.timed_like;
-  // The solver evaluates each observation about once per iteration
-  // value-only and once with Jacobians: `pairs` of evaluations.
-  const int iterations = std::max(1, options.expected_iterations);
-  const double pairs = static_cast<double>(std::max(observations, 1)) * iterations;
-  const double samples_per_segment = 27.0 + options.table.random_samples;
   if (options.mode == EvaluationMode::kAuto) {
-    // The chain's cost first, both halves (value; value with the Jacobians
-    // the residual needs): it bounds the table worth building. A segment
-    // costs ~3 chain evaluations per sample to build and ~16 per refresh;
-    // each table evaluation at least kLookupFloor_ns; a table of n segments
-    // can pay only if
-    //   2·kLookupFloor_ns + n·segment_cost / pairs < t_value + t_jacobian.
-    constexpr double kLookupFloor_ns = 20.0;
+    // The chain's cost first: it bounds the table worth building.
     samples = TimingPoints(box, points, options.table.seed);
-    if (like != nullptr && like->direct_ns > 0.0) {
-      choice->direct_ns = like->direct_ns;
-      choice->direct_jacobian_ns = like->direct_jacobian_ns;
-    } else {
-      choice->direct_ns = NanosecondsPerCall(
-          samples, options.timing_repeats,
-          [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) { chain.Project(X, xpk); });
-      choice->direct_jacobian_ns = NanosecondsPerCall(
-          samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-            IdealDerivatives d;
-            Eigen::Matrix2d G_xp;
-            if (chain.EvaluateIdeal(X, Order::kFirst, &d)) {
-              chain.EvaluateCorrection(d.xp, xpk, &G_xp, nullptr);
-            }
-          });
-    }
-    const double saving_ns = choice->direct_ns + choice->direct_jacobian_ns - 2.0 * kLookupFloor_ns;
-    // Per segment: its build (~3 chain evaluations per sample) and a
-    // refresh per iteration (a re-formed centre and the 27 grid points, F
-    // alone where U is kept: about half a chain evaluation each).
-    const double segment_cost_ns = (3.0 * samples_per_segment + iterations * (3.0 + 13.5)) *
-                                   std::max(choice->direct_ns, 1e-3);
-    const double budget = pairs * saving_ns / segment_cost_ns;
-    const int most = static_cast<int>(std::clamp(budget, 1.0, 1e9));
-    table_options.max_segments =
-        std::min({table_options.max_segments, options.auto_max_segments, most});
+    TimeChain(chain, samples, options, choice);
+    table_options.max_segments = std::min(
+        {table_options.max_segments, options.auto_max_segments,
+         SegmentsThatCanPay(*choice, pairs, options)});
   }
   SegmentTable built;
   const auto start = Clock::now();
@@ -169,7 +256,6 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
     *table = std::move(built);
     return true;
   }
-
   // kAuto.
   if (formed && IsExactTable(chain, built)) {
     choice->table = choice->exact = true;
@@ -185,63 +271,8 @@ bool ChooseEvaluation(const ImageChain& chain, const Box& box,
                             : "no table could be formed: direct";
     return true;
   }
-  if (like != nullptr && like->table_ns > 0.0 && like->segments > 0) {
-    choice->table_ns = like->table_ns;
-    choice->table_jacobian_ns = like->table_jacobian_ns;
-    choice->refresh_seconds = like->refresh_seconds * built.num_segments() / like->segments;
-  } else {
-    choice->table_ns = NanosecondsPerCall(samples, options.timing_repeats,
-                                          [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-                                            Eigen::Vector2d xp;
-                                            if (built.ProjectIdeal(X, &xp)) chain.Correct(xp, xpk);
-                                          });
-    // With Jacobians, as the universal residual: the form's value and ∂x'/∂X̄,
-    // G, and the parameter Jacobian at the point (TaylorSegment::
-    // IdealParamJacobian: F at the tabulated τ, or F alone where U is fixed).
-    choice->table_jacobian_ns = NanosecondsPerCall(
-        samples, options.timing_repeats, [&](const Eigen::Vector3d& X, Eigen::Vector2d* xpk) {
-          const TaylorSegment& segment = built.Find(X);
-          Eigen::Vector2d xp;
-          Eigen::Matrix<double, 2, 3> J_form;
-          Eigen::Matrix2d G_xp;
-          ChainParamJacobian<2> J_p;
-          if (segment.EvaluateWithJacobian(X, &xp, &J_form) &&
-              chain.EvaluateCorrection(xp, xpk, &G_xp, nullptr)) {
-            segment.IdealParamJacobian(chain, X, options.u_fixed, &J_p);
-          }
-        });
-    // The build and one refresh per iteration, spread over the observations'
-    // evaluations.
-    {
-      // The first refresh (at the same parameters: the same segments) also
-      // keeps U at the grid points; the second is what each iteration pays —
-      // through U again where the residual's U is not fixed (its parameters
-      // move, or it takes the viewpoint). A table that cannot be refreshed is
-      // built anew at every iteration.
-      bool refreshed = built.Refresh(chain, table_options);
-      const auto refresh_start = Clock::now();
-      refreshed = refreshed && built.Refresh(chain, table_options, /*reuse_U=*/options.u_fixed);
-      choice->refresh_seconds = refreshed ? Seconds(refresh_start) : choice->build_seconds;
-    }
-  }
-  const double build_ns =
-      1e9 * (choice->build_seconds + iterations * choice->refresh_seconds);
-  const double table_cost_ns = choice->table_ns + choice->table_jacobian_ns + build_ns / pairs;
-  const double direct_cost_ns = choice->direct_ns + choice->direct_jacobian_ns;
-  if (table_cost_ns < direct_cost_ns) {
-    choice->table = true;
-    choice->reason = Format("table %.0f + %.0f ns + build/refreshes %.0f ns", choice->table_ns,
-                            choice->table_jacobian_ns, build_ns / pairs) +
-                     Format(" < chain %.0f + %.0f ns (value + Jacobians)", choice->direct_ns,
-                            choice->direct_jacobian_ns);
-    *table = std::move(built);
-  } else {
-    choice->reason = Format("chain %.0f + %.0f ns <= table %.0f", choice->direct_ns,
-                            choice->direct_jacobian_ns, choice->table_ns) +
-                     Format(" + %.0f ns + build/refreshes %.0f ns (value + Jacobians): direct",
-                            choice->table_jacobian_ns, build_ns / pairs);
-    *table = SegmentTable::Direct(box);
-  }
+  TimeTable(chain, samples, options, table_options, &built, choice);
+  ChooseCheaper(box, pairs, options, &built, table, choice);
   return true;
 }
 
