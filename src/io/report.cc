@@ -11,7 +11,6 @@
 #include "io/atomic_file.h"
 #include "universal/chain.h"
 #include "models/rotation.h"
-#include "models/taking/rpc_model.h"
 
 namespace uniat::io {
 namespace {
@@ -119,24 +118,25 @@ const char* KindName(adjust::PointKind kind) {
                                              : "tie";
 }
 
-bool HasRpcImage(const adjust::Block& block) {
+// Whether an image's model is valid only in a domain (an RPC's validity box).
+bool HasValidityDomainImage(const adjust::Block& block) {
   for (const auto& image : block.images) {
-    if (dynamic_cast<const models::RpcModel*>(image.chain.F().model.get()) != nullptr) return true;
+    if (image.chain.F().model->has_validity_domain()) return true;
   }
   return false;
 }
 
-// The six bias terms of each RPC image (values; their σ are not in
-// AdjustResult, which reports σ only for centres and rotations).
-nlohmann::json RpcBiasJson(const adjust::Block& block) {
+// The bias terms of each image whose model has them (TakingModel::
+// bias_params: an RPC's six), by name; their σ are not in AdjustResult,
+// which reports σ only for centres and rotations.
+nlohmann::json BiasJson(const adjust::Block& block) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& image : block.images) {
     const auto& F = image.chain.F();
-    if (dynamic_cast<const models::RpcModel*>(F.model.get()) == nullptr) continue;
+    const std::vector<int> bias = F.model->bias_params();
+    if (bias.empty()) continue;
     nlohmann::json row = {{"image", image.id}};
-    for (int q = 0; q < models::RpcKernel::kNumBiasParams; ++q) {
-      row[F.model->params_info()[q].name] = F.params[q];
-    }
+    for (const int q : bias) row[F.model->params_info()[q].name] = F.params[q];
     out.push_back(row);
   }
   return out;
@@ -144,30 +144,21 @@ nlohmann::json RpcBiasJson(const adjust::Block& block) {
 
 }  // namespace
 
-// The io layer knows the file formats, and the RPC's validity box is part of
-// the RPC file's meaning: the report asks the RPC class directly
-// (dynamic_cast) instead of widening the TakingModel interface for it.
+// Points outside the validity domain of an image's model
+// (TakingModel::InValidityDomain), one line per observation.
 std::vector<std::string> RpcValidityWarnings(const adjust::Block& block, double margin) {
   std::vector<std::string> out;
-  std::ostringstream text;
-  text << std::setprecision(3) << std::fixed;
   for (const adjust::Observation& o : block.observations) {
     const adjust::Image& image = block.images[o.image];
-    const auto* rpc = dynamic_cast<const models::RpcModel*>(image.chain.F().model.get());
-    if (rpc == nullptr) continue;
+    const models::TakingModel& F = *image.chain.F().model;
+    if (!F.has_validity_domain()) continue;
     const adjust::ObjectPoint& point = block.points[o.point];
-    Eigen::Vector3d x;  // (lat deg, lon deg, h m), the RPC's input
+    Eigen::Vector3d x;  // F's input
     if (!models::CentreToCartesian(image.chain.U(), point.Xbar, &x)) continue;
-    const double* params = image.chain.F().params.data();
-    if (models::RpcModel::InValidityBox(params, x, margin)) continue;
-    const Eigen::Vector3d u = models::RpcModel::Normalised(params, x);
-    int worst = 0;
-    u.cwiseAbs().maxCoeff(&worst);
-    text.str("");
-    text << "point " << point.id << " lies outside image " << image.id
-         << "'s RPC validity box (|" << "PLH"[worst] << "| = " << std::abs(u[worst])
-         << "): extrapolated";
-    out.push_back(text.str());
+    std::string where;
+    if (F.InValidityDomain(image.chain.F().params.data(), x, margin, &where)) continue;
+    out.push_back("point " + point.id + " lies outside image " + image.id + "'s " + where +
+                  ": extrapolated");
   }
   return out;
 }
@@ -235,7 +226,7 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"datum", r.datum},
       {"warnings", AllWarnings(project, r)},
       {"rpc_validity_warnings", validity},
-      {"rpc_bias", RpcBiasJson(block)},
+      {"rpc_bias", BiasJson(block)},
       {"sigma0", r.sigma0},
       {"redundancy", r.redundancy},
       {"observations", r.num_observations},
@@ -299,7 +290,7 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   md << "| time | " << r.seconds << " s |\n";
   md << "| precision | " << r.covariance_message << " |\n";
   const std::vector<std::string> validity = RpcValidityWarnings(block);
-  if (HasRpcImage(block)) {
+  if (HasValidityDomainImage(block)) {
     md << "| points outside an RPC validity box | " << validity.size() << " |\n";
   }
   md << "\n";
@@ -358,10 +349,10 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
        << r.image_position_sigma[j][1] << " | " << r.image_position_sigma[j][2] << " | " << sr[0]
        << " | " << sr[1] << " | " << sr[2] << " |\n";
   }
-  if (HasRpcImage(block)) {
+  if (HasValidityDomainImage(block)) {
     md << "\n## RPC bias (image space, px)\n\n| image | line_a0 | line_a_sample | line_a_line | "
           "sample_b0 | sample_b_sample | sample_b_line |\n|---|---:|---:|---:|---:|---:|---:|\n";
-    for (const auto& row : RpcBiasJson(block)) {
+    for (const auto& row : BiasJson(block)) {
       md << "| " << row["image"].get<std::string>();
       for (const char* n : {"line_a0", "line_a_sample", "line_a_line", "sample_b0",
                             "sample_b_sample", "sample_b_line"}) {

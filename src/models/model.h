@@ -252,6 +252,19 @@ class TakingModel : public Model {
                              Order order, TakingDerivatives* d) const {
     return false;
   }
+  // Whether the model is valid only in a domain of x (an RPC's validity
+  // box): reports then list the points outside it.
+  virtual bool has_validity_domain() const { return false; }
+  // Whether x lies in that domain widened by `margin` (a fraction of its
+  // half-size); if not, *where names the domain and how far out x is, for a
+  // warning ("RPC validity box (|P| = 1.234)"). Default: everywhere.
+  virtual bool InValidityDomain(const double* params, const Eigen::Vector3d& x, double margin,
+                                std::string* where) const {
+    return true;
+  }
+  // The parameters reports list per image as the model's bias terms (an
+  // RPC's image-space affine bias): their indices. Default: none.
+  virtual std::vector<int> bias_params() const { return {}; }
 };
 
 // ---------------------------------------------------------------------------

@@ -42,7 +42,9 @@ namespace uniat::models {
 // signature, a constant such as kMaxModelParams): plugins built against
 // another version are refused, not called.
 // 2: TakingModel::EvaluateAtTau and TakingDerivatives' τ fields (implicit variables).
-inline constexpr int kPluginInterfaceVersion = 2;
+// 3: TakingModel::has_validity_domain, InValidityDomain and bias_params (reports ask
+//    the model, not its class).
+inline constexpr int kPluginInterfaceVersion = 3;
 
 // The exported names.
 inline constexpr const char* kPluginVersionSymbol = "uniat_plugin_interface_version";

@@ -1,5 +1,7 @@
 #include "models/taking/rpc_model.h"
 
+#include <cstdio>
+
 #include <cmath>
 
 #include "models/generated_model.h"
@@ -174,6 +176,25 @@ Eigen::Vector3d RpcModel::Normalised(const double* params, const Eigen::Vector3d
 
 bool RpcModel::InValidityBox(const double* params, const Eigen::Vector3d& x, double margin) {
   return Normalised(params, x).cwiseAbs().maxCoeff() <= 1.0 + margin;
+}
+
+bool RpcModel::InValidityDomain(const double* params, const Eigen::Vector3d& x, double margin,
+                                std::string* where) const {
+  if (InValidityBox(params, x, margin)) return true;
+  const Eigen::Vector3d u = Normalised(params, x);
+  int worst = 0;
+  u.cwiseAbs().maxCoeff(&worst);
+  char text[64];
+  std::snprintf(text, sizeof(text), "RPC validity box (|%c| = %.3f)", "PLH"[worst],
+                std::abs(u[worst]));
+  *where = text;
+  return false;
+}
+
+std::vector<int> RpcModel::bias_params() const {
+  std::vector<int> out(RpcKernel::kNumBiasParams);
+  for (int q = 0; q < RpcKernel::kNumBiasParams; ++q) out[q] = q;
+  return out;
 }
 
 bool RpcModel::Evaluate(const double* p, const Eigen::Vector3d& x, Order order,

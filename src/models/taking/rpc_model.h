@@ -198,6 +198,13 @@ class RpcModel final : public TakingModel {
   // warns "point outside the RPC validity box" where this is false.
   static bool InValidityBox(const double* params, const Eigen::Vector3d& x,
                             double margin = 0.0);
+  // The validity box as the interface's validity domain: *where is
+  // "RPC validity box (|P| = 1.234)", the worst normalised coordinate.
+  bool has_validity_domain() const override { return true; }
+  bool InValidityDomain(const double* params, const Eigen::Vector3d& x, double margin,
+                        std::string* where) const override;
+  // The six image-space bias terms (the first kNumBiasParams parameters).
+  std::vector<int> bias_params() const override;
 
  private:
   bool affine_free_;

@@ -166,6 +166,29 @@ TEST(RpcModel, AnalyticMatchesGenerated) {
   }
 }
 
+// The validity box through the interface (reports ask the model, not its
+// class): inside within the margin, outside naming the worst coordinate.
+TEST(RpcModel, ValidityDomainAndBiasTermsThroughTheInterface) {
+  const RpcModel rpc(true);
+  const TakingModel& F = rpc;
+  const Json file = testing::LoadVectors("rpc00b.json");
+  const std::vector<double> p = CaseParams(file, file["cases"][0]);
+  EXPECT_TRUE(F.has_validity_domain());
+  std::string where;
+  const Eigen::Vector3d centre(p[RK::kLatOff], p[RK::kLongOff], p[RK::kHeightOff]);
+  EXPECT_TRUE(F.InValidityDomain(p.data(), centre, 0.0, &where));
+  EXPECT_TRUE(where.empty());
+  // |L| = 1.25 (L is the normalised longitude): outside, inside with a 30 % margin.
+  const Eigen::Vector3d east = centre + Eigen::Vector3d(0.0, 1.25 * p[RK::kLongScale], 0.0);
+  EXPECT_FALSE(F.InValidityDomain(p.data(), east, 0.0, &where));
+  EXPECT_EQ(where, "RPC validity box (|L| = 1.250)");
+  EXPECT_TRUE(F.InValidityDomain(p.data(), east, 0.3, &where));
+  const std::vector<int> bias = F.bias_params();
+  ASSERT_EQ(bias.size(), static_cast<size_t>(RK::kNumBiasParams));
+  EXPECT_EQ(F.params_info()[bias[0]].name, "line_a0");
+  EXPECT_EQ(F.params_info()[bias[5]].name, "sample_b_line");
+}
+
 TEST(RpcModel, MatchesCentralDifferences) {
   const RpcModel rpc(true);
   const Json file = testing::LoadVectors("rpc00b.json");
