@@ -37,7 +37,7 @@ foreach(path rotation_test
              transforms/curvature_refraction_transform_test transforms/map_projection_transform_test
              transforms/two_media_transform_test transforms/cylinder_transform_test
              corrections/affine_correction_test corrections/brown_correction_test
-             generated_model_test registry_test)
+             generated_model_test registry_test every_model_test)
   uniat_add_test(models ${path} uniat_universal)
 endforeach()
 uniat_add_test(models plugin_test uniat_universal)  # its libraries and settings: plugins/CMakeLists.txt
@@ -50,7 +50,7 @@ endforeach()
 # --- io
 # The io and adjust tests read the demo block (data/synthetic/frame-demo)
 # through UNIAT_SOURCE_DIR (io_test_util.h).
-foreach(name text_table_test json_document_test project_test atomic_file_test output_set_test
+foreach(name text_table_test text_util_test xml_test json_document_test project_test atomic_file_test output_set_test
              bal_test report_test project_writer_test project_adjustment_test colmap_test
              model_data_test)
   uniat_add_test(io ${name})
