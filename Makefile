@@ -8,7 +8,7 @@ UNIAT := $(BUILD)/apps/uniat
 DEMO := data/synthetic/frame-block/project.json
 COMPARE_DEMO := data/synthetic/frame-demo/project.json
 
-.PHONY: all deps bench-deps configure build test demo bench clean test-sanitize fuzz fuzz-build \
+.PHONY: all deps bench-deps configure build test demo bench clean lint test-sanitize fuzz fuzz-build \
   fuzz-smoke
 
 all: build
@@ -88,6 +88,14 @@ test-sanitize: deps
 	fi
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
+
+# clang-tidy's readability-function-size: no function in src/ or apps/ over
+# LINT_LINES lines (scripts/lint.sh). Not part of `make test`.
+LINT_LINES ?= 120
+
+lint: configure
+	@scripts/install-lint-deps.sh
+	JOBS=$(JOBS) scripts/lint.sh $(BUILD) $(LINT_LINES)
 
 clean:
 	rm -rf $(BUILD)
