@@ -33,14 +33,17 @@
 #include "io/atomic_file.h"
 #include "io/bal.h"
 #include "io/colmap.h"
+#include "io/colmap_binary.h"
 #include "io/model_data.h"
 #include "io/output_set.h"
+#include "io/photomodeler.h"
 #include "io/project.h"
 #include "io/project_writer.h"
 #include "io/report.h"
 #include "io/rpc_writer.h"
 #include "io/text_table.h"
 #include "models/plugin.h"
+#include "models/corrections/observation_correction.h"
 #include "models/registry.h"
 
 DEFINE_string(image, "", "project: id of the image to project into.");
@@ -63,8 +66,17 @@ DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covar
 DEFINE_int32(seed, 1, "simulate: random seed.");
 DEFINE_string(evaluation, "",
               "adjust, segments: table, direct or auto per image (default: the project's, auto).");
-DEFINE_string(input_format, "project", "adjust, convert: project, bal or colmap (a text model folder).");
-DEFINE_string(output_format, "project", "convert: project, bal or colmap.");
+DEFINE_string(input_format, "project",
+              "adjust, convert: project, bal, colmap (a text model folder), colmap-binary (a folder "
+              "with cameras.bin, images.bin, points3D.bin) or photomodeler (a "
+              "PhotoModeler export text file, as DBAT reads it).");
+DEFINE_string(control, "", "photomodeler input: a separate control file (DBAT's 'id, name, X, Y, Z[, sigma]').");
+DEFINE_string(lens_model, "brown-backward",
+              "photomodeler input: the camera's image correction (backward or forward Brown).");
+DEFINE_string(interior, "export",
+              "photomodeler input: free interior orientation: export (sigma > 0 free, priors), "
+              "all (self-calibration) or fixed.");
+DEFINE_string(output_format, "project", "convert: project, bal, colmap or colmap-binary.");
 
 namespace {
 
@@ -87,9 +99,11 @@ constexpr const char* kUsage =
     "               [--evaluation=auto|table|direct]\n"
     "      block adjustment; writes DIR/report.md, report.json, images.txt, points.txt,\n"
     "      residuals.txt\n"
-    "  uniat convert INPUT --input_format=project|bal|colmap --output_format=project|bal|colmap\n"
-    "                --out=PATH\n"
-    "      between uniat projects, BAL problems and COLMAP text models\n"
+    "  uniat convert INPUT --input_format=project|bal|colmap|colmap-binary|photomodeler\n"
+    "                --output_format=project|bal|colmap|colmap-binary --out=PATH\n"
+    "      between uniat projects, BAL problems and COLMAP text and binary models;\n"
+    "      PhotoModeler exports (DBAT's layout: [--control=FILE] [--lens_model=...]\n"
+    "      [--interior=export|all|fixed]) are read\n"
     "  uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair|rpc-pair --out=DIR [--seed=N]\n"
     "      a synthetic block with its truth (data/synthetic/<kind> are seed defaults)\n"
     "  uniat segments PROJECT [--image=ID] [--evaluation=auto|table|direct] [--json=FILE]\n"
@@ -154,6 +168,14 @@ int RunProject(const std::string& project_path) {
     std::cerr << "image " << FLAGS_image << ": " << stats.num_segments
               << " segment(s), max sampled error " << stats.max_error << " "
               << block.cameras[block.images[image].camera].unit << "\n";
+  }
+  for (const auto& stage : block.images[image].chain.G()) {
+    if (stage.model->corrects_observation()) {
+      std::cerr << "image " << FLAGS_image << ": correction '" << stage.model->name()
+                << "' corrects the observation (backward); projecting inverts it by Newton to "
+                << uniat::models::ObservationCorrection::kInverseTolerance << " "
+                << block.cameras[block.images[image].camera].unit << "\n";
+    }
   }
   std::ostringstream out;
   out << std::setprecision(12);
@@ -345,9 +367,21 @@ bool IsSet(const char* flag) { return !gflags::GetCommandLineFlagInfoOrDie(flag)
 uniat::io::Project ReadInput(const std::string& path) {
   if (FLAGS_input_format == "bal") return uniat::io::ReadBal(path);
   if (FLAGS_input_format == "colmap") return uniat::io::ReadColmap(path);
+  if (FLAGS_input_format == "colmap-binary") return uniat::io::ReadColmapBinary(path);
+  if (FLAGS_input_format == "photomodeler") {
+    uniat::io::PhotoModelerOptions options;
+    options.control_file = FLAGS_control;
+    options.lens_model = FLAGS_lens_model;
+    if (!uniat::io::ParseInterior(FLAGS_interior, &options.interior)) {
+      throw std::invalid_argument("--interior must be export, all or fixed, not '" +
+                                  FLAGS_interior + "'");
+    }
+    return uniat::io::ReadPhotoModeler(path, options);
+  }
   if (FLAGS_input_format != "project") {
-    throw std::invalid_argument("--input_format must be project, bal or colmap, not '" +
-                                FLAGS_input_format + "'");
+    throw std::invalid_argument(
+        "--input_format must be project, bal, colmap, colmap-binary or photomodeler, not '" +
+        FLAGS_input_format + "'");
   }
   return uniat::io::ReadProject(path);
 }
@@ -355,8 +389,8 @@ uniat::io::Project ReadInput(const std::string& path) {
 int RunConvert(const std::string& input) {
   if (FLAGS_out.empty()) return Fail("convert: --out is required (a folder for project, a file for bal)");
   if (FLAGS_output_format != "bal" && FLAGS_output_format != "colmap" &&
-      FLAGS_output_format != "project") {
-    return Fail("convert: --output_format must be project, bal or colmap");
+      FLAGS_output_format != "colmap-binary" && FLAGS_output_format != "project") {
+    return Fail("convert: --output_format must be project, bal, colmap or colmap-binary");
   }
   CheckSingleOutput(FLAGS_out, {input});  // before the reader's warnings
   const uniat::io::Project project = ReadInput(input);
@@ -365,13 +399,26 @@ int RunConvert(const std::string& input) {
   if (FLAGS_output_format == "bal") {
     CheckSingleOutput(FLAGS_out, inputs);
     uniat::io::WriteBal(FLAGS_out, project.block);
+  } else if (FLAGS_output_format == "colmap" && FLAGS_input_format == "colmap-binary") {
+    // Between COLMAP's own layouts: transcoded exactly, not through the block.
+    WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
+      uniat::io::ColmapBinaryToText(input, dir);
+    });
+  } else if (FLAGS_output_format == "colmap-binary" && FLAGS_input_format == "colmap") {
+    WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
+      uniat::io::ColmapTextToBinary(input, dir);
+    });
   } else if (FLAGS_output_format == "colmap") {
     WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
       uniat::io::WriteColmap(dir, project.block);
     });
+  } else if (FLAGS_output_format == "colmap-binary") {
+    WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
+      uniat::io::WriteColmapBinary(dir, project.block);
+    });
   } else {
     WriteOutputSet(FLAGS_out, inputs, [&](const std::string& dir) {
-      uniat::io::WriteProject(dir, project.block, "converted from " + input);
+      uniat::io::WriteProject(dir, project.block, "converted from " + input, project.rotation);
     });
   }
   std::cout << "wrote " << FLAGS_out << "\n";
@@ -509,7 +556,17 @@ int RunModels() {
   for (const auto& n : uniat::io::DataTakingModelNames()) {
     print("F", *uniat::io::DataTakingModelDescription(n));
   }
-  for (const auto& n : registry.CorrectionNames()) print("G", *registry.MakeCorrection(n));
+  for (const auto& n : registry.CorrectionNames()) {
+    const auto G = registry.MakeCorrection(n);
+    print("G", *G);
+    std::cout << "  G " << G->name() << " is "
+              << (G->corrects_observation()
+                      ? "backward: corrects the observation, x'_c = x'_k + D(x'_k); the "
+                        "residual is formed in corrected coordinates; object -> image inverts "
+                        "it by Newton to 1e-10 camera units"
+                      : "forward: evaluated at the ideal point, x'_k = G(x')")
+              << "\n";
+  }
   return EXIT_SUCCESS;
 }
 

@@ -6,6 +6,7 @@
 add_library(uniat_models
   models/model.cc
   models/rotation.cc
+  models/rotation_convention.cc
   models/taking/frame_model.cc
   models/taking/line_scanner/pushbroom_model.cc
   models/taking/line_scanner/pushbroom_ephemeris_model.cc
@@ -19,6 +20,8 @@ add_library(uniat_models
   models/transforms/cylinder_transform.cc
   models/corrections/affine_correction.cc
   models/corrections/brown_correction.cc
+  models/corrections/brown_backward_correction.cc
+  models/corrections/observation_correction.cc
   models/taking/rpc_model.cc
   models/registry.cc
   models/plugin.cc
@@ -73,6 +76,8 @@ add_library(uniat_io
   io/project_writer.cc
   io/bal.cc
   io/colmap.cc
+  io/colmap_binary.cc
+  io/photomodeler.cc
   io/rpc_file.cc
   io/rpc_writer.cc
   io/dg_metadata.cc

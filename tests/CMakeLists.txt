@@ -28,7 +28,7 @@ endfunction()
 
 # --- models (U in transforms/, F in taking/, G in corrections/)
 # Some model tests run their model through the chain (universal).
-foreach(path rotation_test
+foreach(path rotation_test rotation_convention_test
              taking/frame_model_test taking/polynomial_model_test taking/rpc_model_test
              taking/line_scanner/pushbroom_model_test
              taking/line_scanner/pushbroom_ephemeris_model_test
@@ -37,6 +37,7 @@ foreach(path rotation_test
              transforms/curvature_refraction_transform_test transforms/map_projection_transform_test
              transforms/two_media_transform_test transforms/cylinder_transform_test
              corrections/affine_correction_test corrections/brown_correction_test
+             corrections/brown_backward_correction_test
              generated_model_test registry_test)
   uniat_add_test(models ${path} uniat_universal)
 endforeach()
@@ -52,8 +53,9 @@ endforeach()
 # through UNIAT_SOURCE_DIR (io_test_util.h).
 foreach(name text_table_test json_document_test project_test atomic_file_test output_set_test
              bal_test report_test project_writer_test project_adjustment_test colmap_test
+             colmap_binary_test
              model_data_test)
-  uniat_add_test(io ${name})
+  uniat_add_test(io ${name} uniat_sim)  # some adjust simulated blocks
   target_compile_definitions(io_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # Real third-party BAL problems, read from ../shared/data beside the
@@ -65,6 +67,12 @@ target_compile_definitions(io_bal_test PRIVATE
 uniat_add_test(io rpc_file_test)
 uniat_add_test(io rpc_writer_test)
 target_compile_definitions(io_rpc_file_test PRIVATE
+  UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+# PhotoModeler exports: synthetic ones written by the test, the public DBAT
+# projects from ../shared/data/dbat (skipped where absent).
+uniat_add_test(io photomodeler_test)
+target_compile_definitions(io_photomodeler_test PRIVATE
+  UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UNIAT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 # DigitalGlobe/Maxar metadata + the sampled-ephemeris pushbroom on the real
 # rpc_WV3.xml (skipped where absent); malformed files in tests/data/dg.
@@ -183,6 +191,10 @@ uniat_cli_test(project_image_rigorous
          "STDOUT_REGEX_1=^P005 2829\\.58059118 2015\\.12298895\n"
          STDERR_EMPTY=ON
   ARGS project "${UNIAT_CLI_DEMO}" --image=101 "--points=${UNIAT_CLI_DATA}/points.txt" --rigorous)
+uniat_cli_test(project_backward_lens_model
+  CHECKS EXPECT_EXIT=0 STDOUT_LINES=5 "STDOUT_LINE_REGEX=${UNIAT_CLI_LINE}"
+         "STDERR_REGEX_1=image 101: correction 'brown-backward' corrects the observation \\(backward\\); projecting inverts it by Newton to 1e-10 px\n"
+  ARGS project "${UNIAT_CLI_DATA}/backward.json" --image=101 "--points=${UNIAT_CLI_DATA}/points.txt")
 uniat_cli_test(project_unprojectable_point
   CHECKS EXPECT_EXIT=3 STDOUT_LINES=1 "STDOUT_REGEX_1=^P005 "
          "STDERR_REGEX_1=uniat: point P999 does not project into image 101\n"
@@ -192,6 +204,8 @@ uniat_cli_test(models
   CHECKS EXPECT_EXIT=0
          "STDOUT_REGEX_1=\nF frame: frame central perspective"
          "STDOUT_REGEX_2=\nG brown: Brown radial"
+         "STDOUT_REGEX_5=\n  G brown-backward is backward: corrects the observation"
+         "STDOUT_REGEX_6=\n  G brown is forward: evaluated at the ideal point"
          "STDOUT_REGEX_3=\nU helmert: "
          "STDOUT_REGEX_4=\n  F frame c \\[iu\\] default 1 fixed"
   ARGS models)
@@ -381,6 +395,23 @@ uniat_cli_files_test(convert_project_to_bal
        --output_format=bal "--out=${UNIAT_CLI_OUT}/tiny_roundtrip.bal")
 set_tests_properties(cli.convert_project_to_bal PROPERTIES FIXTURES_REQUIRED uniat_cli_tiny_project)
 
+# COLMAP binary: transcoded to text (exactly), and a truncated file named
+# with its offset.
+uniat_cli_files_test(convert_colmap_binary_to_text
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/colmap_text"
+         "STDERR_REGEX_1=model_bin/cameras.bin:152: camera 7 is used by no image; dropped"
+         "FILES_EXIST=${UNIAT_CLI_OUT}/colmap_text/cameras.txt|${UNIAT_CLI_OUT}/colmap_text/images.txt|${UNIAT_CLI_OUT}/colmap_text/points3D.txt"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/colmap_text/cameras.txt"
+         "FILE_REGEX=\n1 OPENCV 1920 1080 1500 1500 960.5 540.25 -0.081000000000000003 "
+         "UNCHANGED_DIRS=${CMAKE_CURRENT_SOURCE_DIR}/data/colmap/model_bin"
+  ARGS convert "${CMAKE_CURRENT_SOURCE_DIR}/data/colmap/model_bin" --input_format=colmap-binary
+       --output_format=colmap "--out=${UNIAT_CLI_OUT}/colmap_text")
+uniat_cli_files_test(adjust_colmap_binary
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_colmap_binary"
+         "STDOUT_REGEX_1=uniat adjust: 4 images, 6 points"
+  ARGS adjust "${CMAKE_CURRENT_SOURCE_DIR}/data/colmap/model_bin" --input_format=colmap-binary
+       "--out=${UNIAT_CLI_OUT}/adjust_colmap_binary")
+
 # Bad flags: exit 1, one line, the output folder untouched.
 uniat_cli_files_test(adjust_without_out
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0
@@ -407,7 +438,7 @@ uniat_cli_files_test(adjust_unknown_robustify
        --robustify=l1)
 uniat_cli_files_test(adjust_unknown_input_format
   CHECKS EXPECT_EXIT=1 STDERR_ONE_LINE=ON STDOUT_LINES=0 "KEEP_DIR=${UNIAT_CLI_OUT}/keep_format"
-         "STDERR_REGEX_1=^uniat: --input_format must be project, bal or colmap, not 'nvm'\n$"
+         "STDERR_REGEX_1=^uniat: --input_format must be project, bal, colmap, colmap-binary or photomodeler, not 'nvm'\n$"
   ARGS adjust "${UNIAT_CLI_FRAME_BLOCK}/project.json" "--out=${UNIAT_CLI_OUT}/keep_format"
        --input_format=nvm)
 # BAL -> COLMAP -> adjust: the COLMAP model reads back and adjusts.

@@ -102,11 +102,13 @@ bool AdjustOptions::Check(std::string* error) const {
 
 namespace {
 
-// r = (X̄ − X̄_ref)/σ, one per axis.
+// r = (X̄ − X̄_ref)/σ, one per axis; 0 on an axis with σ = 0 (that
+// coordinate is a constant of the problem: AddControl).
 class ControlResidual final : public ceres::SizedCostFunction<3, 3> {
  public:
   ControlResidual(const Eigen::Vector3d& reference, const Eigen::Vector3d& sigma)
-      : reference_(reference), inv_sigma_(sigma.cwiseInverse()) {}
+      : reference_(reference),
+        inv_sigma_((sigma.array() > 0.0).select(sigma.cwiseInverse(), 0.0)) {}
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     for (int i = 0; i < 3; ++i) residuals[i] = (parameters[0][i] - reference_[i]) * inv_sigma_[i];
@@ -120,6 +122,97 @@ class ControlResidual final : public ceres::SizedCostFunction<3, 3> {
  private:
   Eigen::Vector3d reference_, inv_sigma_;
 };
+
+// The control points' residuals. A coordinate with σ = 0 is fixed: set to
+// its reference and held constant (the point's block constant, or a
+// ceres::SubsetManifold over the fixed axes), not weighted. Adds the
+// weighted coordinates to *num_equations; returns the number of fixed ones.
+int AddControl(Block* block, const std::vector<bool>& in_problem, ceres::Problem* problem,
+               int* num_equations) {
+  int fixed = 0;
+  for (size_t i = 0; i < block->points.size(); ++i) {
+    ObjectPoint& p = block->points[i];
+    if (p.kind != PointKind::kControl || !in_problem[i]) continue;
+    std::vector<int> constant;
+    for (int a = 0; a < 3; ++a) {
+      if (p.sigma[a] == 0.0) {
+        constant.push_back(a);
+        p.Xbar[a] = p.reference[a];
+      }
+    }
+    fixed += static_cast<int>(constant.size());
+    *num_equations += 3 - static_cast<int>(constant.size());
+    if (constant.size() == 3) {
+      problem->SetParameterBlockConstant(p.Xbar.data());
+      continue;
+    }
+    problem->AddResidualBlock(new ControlResidual(p.reference, p.sigma), nullptr, p.Xbar.data());
+    if (!constant.empty()) {
+      problem->SetManifold(p.Xbar.data(), new ceres::SubsetManifold(3, constant));
+    }
+  }
+  return fixed;
+}
+
+// r = (|X̄1 − X̄2| − d)/σ: a distance between two object points (a scale
+// bar), in object units.
+class DistanceResidual final : public ceres::SizedCostFunction<1, 3, 3> {
+ public:
+  DistanceResidual(double distance, double sigma) : distance_(distance), inv_sigma_(1.0 / sigma) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const Eigen::Vector3d> X1(parameters[0]), X2(parameters[1]);
+    const Eigen::Vector3d d = X1 - X2;
+    const double length = d.norm();
+    if (!(length > 0.0)) return false;  // the points coincide: no direction
+    residuals[0] = (length - distance_) * inv_sigma_;
+    if (jacobians != nullptr) {
+      const Eigen::Vector3d u = d * (inv_sigma_ / length);
+      for (int b = 0; b < 2; ++b) {
+        if (jacobians[b] == nullptr) continue;
+        Eigen::Map<Eigen::Vector3d> J(jacobians[b]);
+        J = b == 0 ? u : Eigen::Vector3d(-u);
+      }
+    }
+    return true;
+  }
+
+ private:
+  double distance_, inv_sigma_;
+};
+
+// The distance observations' residuals; false (with *error) for a distance
+// whose points are not in the problem (not observed in two images).
+bool AddDistances(Block* block, const std::vector<bool>& in_problem, ceres::Problem* problem,
+                  int* num_equations, std::string* error) {
+  for (const DistanceObservation& d : block->distances) {
+    for (int i : {d.point1, d.point2}) {
+      if (!in_problem[i]) {
+        *error = block->distance_file + ":" + std::to_string(d.line) + ": point " +
+                 block->points[i].id + " of a distance is not in the adjustment (too few rays)";
+        return false;
+      }
+    }
+    problem->AddResidualBlock(new DistanceResidual(d.distance, d.sigma), nullptr,
+                              block->points[d.point1].Xbar.data(),
+                              block->points[d.point2].Xbar.data());
+    ++*num_equations;
+  }
+  return true;
+}
+
+// The distances at the solution (v = measured − adjusted); adds (v/σ)² to *vPv.
+void DistanceResults(const Block& block, AdjustResult* result, double* vPv) {
+  result->distances.clear();
+  for (const DistanceObservation& d : block.distances) {
+    DistanceResult r;
+    r.adjusted = (block.points[d.point1].Xbar - block.points[d.point2].Xbar).norm();
+    r.v = d.distance - r.adjusted;
+    r.normalized = r.v / d.sigma;
+    *vPv += r.normalized * r.normalized;
+    result->distances.push_back(r);
+  }
+}
 
 // r = (p[index] − value)/σ on one parameter of a block.
 class ParamPriorResidual final : public ceres::CostFunction {
@@ -432,7 +525,8 @@ std::vector<std::pair<int, Eigen::Vector3d>> PositionParams(const models::ImageC
 
 // `rotation_from_priors`: attitude priors fix the rotation datum, so only
 // the first image's position is fixed.
-std::string ChooseDatum(const Block& block, ParameterSpace* space, bool rotation_from_priors) {
+std::string ChooseDatum(const Block& block, ParameterSpace* space, bool rotation_from_priors,
+                        bool scale_from_distances) {
   if (block.images.size() < 2) return "";
   // Both images of the datum must observe points, or they fix nothing.
   std::vector<int> observations(block.images.size(), 0);
@@ -463,6 +557,12 @@ std::string ChooseDatum(const Block& block, ParameterSpace* space, bool rotation
         if (pb.param_scopes[i] == models::ParamScope::kImage) pb.free[i] = false;
       }
     }
+  }
+  if (scale_from_distances) {
+    return "free network, minimal constraints: image " + block.images[0].id +
+           (rotation_from_priors ? " position fixed, rotation from the attitude priors"
+                                 : " exterior orientation fixed") +
+           "; scale from " + std::to_string(block.distances.size()) + " distance(s)";
   }
   if (far < 0) return "free network: no second image with observations to fix the scale";
   // Scale: the position parameter of the far image that moves its centre
@@ -630,7 +730,8 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   } else if (user_fixed) {
     result->datum = "the parameters the project fixes";
   } else if (options.automatic_datum) {
-    result->datum = ChooseDatum(*block, &space, !block->attitude_priors.empty());
+    result->datum = ChooseDatum(*block, &space, !block->attitude_priors.empty(),
+                                !block->distances.empty());
   } else {
     result->datum = "none: the gauge freedom is left to the solver (as BAL's bundle_adjuster does)";
   }
@@ -724,13 +825,11 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     in_problem[o.point] = true;
     num_equations += 2;
   }
-  for (int i = 0; i < num_points; ++i) {
-    const ObjectPoint& p = block->points[i];
-    if (p.kind == PointKind::kControl && in_problem[i]) {
-      problem.AddResidualBlock(new ControlResidual(p.reference, p.sigma), nullptr,
-                               block->points[i].Xbar.data());
-      num_equations += 3;
-    }
+  const int fixed_control = AddControl(block, in_problem, &problem, &num_equations);
+  if (!AddDistances(block, in_problem, &problem, &num_equations, error)) return false;
+  if (fixed_control > 0) {
+    result->datum += " (" + std::to_string(fixed_control) +
+                     " control coordinate(s) with σ = 0 fixed: constants of the problem)";
   }
   for (const ParamPrior& prior : block->param_priors) {
     int b = -1, index = -1;
@@ -782,6 +881,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     if (used_block[b]) num_unknowns += space.blocks()[b].TangentSize();
   }
   for (int i = 0; i < num_points; ++i) num_unknowns += in_problem[i] ? 3 : 0;
+  num_unknowns -= fixed_control;
   result->num_observations = num_equations;
   result->num_unknowns = num_unknowns;
   result->redundancy = num_equations - num_unknowns;
@@ -806,8 +906,12 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       solver.linear_solver_type == ceres::DENSE_SCHUR ||
       solver.linear_solver_type == ceres::ITERATIVE_SCHUR) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    // Points joined by a distance are not eliminated first (the first group
+    // must be an independent set).
+    std::vector<bool> joined(num_points, false);
+    for (const DistanceObservation& d : block->distances) joined[d.point1] = joined[d.point2] = true;
     for (int i = 0; i < num_points; ++i) {
-      if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
+      if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), joined[i] ? 1 : 0);
     }
     for (size_t b = 0; b < space.blocks().size(); ++b) {
       if (used_block[b]) ordering->AddElementToGroup(space.blocks()[b].delta.data(), 1);
@@ -832,19 +936,21 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   result->table_refreshes = tables.refreshes();
 
   // Residuals at the solution, rigorous chain, without the robust loss.
-  double vPv = 0.0, sum_v2 = 0.0;
+  double vPv = 0.0, sum_v2 = 0.0, sum_v2_observed = 0.0;
   int n_v = 0;
   result->observations.resize(block->observations.size());
   std::map<int, ImageStats> per_image;
   for (size_t k = 0; k < block->observations.size(); ++k) {
     const Observation& o = block->observations[k];
     ObservationResult& r = result->observations[k];
-    Eigen::Vector2d xp;
-    if (!determined[o.point] || !block->images[o.image].chain.Project(block->points[o.point].Xbar, &xp)) {
+    const models::ImageChain& chain = block->images[o.image].chain;
+    if (!determined[o.point] ||
+        !ObservationResiduals(chain, block->points[o.point].Xbar, o.xp, &r.v, &r.v_observed)) {
       r.valid = false;
       continue;
     }
-    r.v = o.xp - xp;
+    result->residual_space_corrected |= chain.corrects_observation();
+    sum_v2_observed += r.v_observed.squaredNorm();
     r.normalized = r.v.cwiseQuotient(o.sigma);
     r.flagged = r.normalized.cwiseAbs().maxCoeff() > options.flag_threshold;
     vPv += r.normalized.squaredNorm();
@@ -854,7 +960,9 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
   for (int i = 0; i < num_points; ++i) {
     const ObjectPoint& p = block->points[i];
     if (p.kind == PointKind::kControl && in_problem[i]) {
-      vPv += (p.Xbar - p.reference).cwiseQuotient(p.sigma).squaredNorm();
+      for (int a = 0; a < 3; ++a) {
+        if (p.sigma[a] > 0.0) vPv += std::pow((p.Xbar[a] - p.reference[a]) / p.sigma[a], 2);
+      }
     }
   }
   for (const ParamPrior& prior : block->param_priors) {
@@ -871,8 +979,11 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     f.Residual(space.blocks()[b].values.data() + offset, r3);
     vPv += r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2];
   }
+  DistanceResults(*block, result, &vPv);
   result->sigma0 = result->redundancy > 0 ? std::sqrt(vPv / result->redundancy) : 0.0;
   result->rms_image_residual = n_v > 0 ? std::sqrt(sum_v2 / n_v) : 0.0;
+  result->rms_observed_residual = n_v > 0 ? std::sqrt(sum_v2_observed / n_v) : 0.0;
+  result->rms_observed_vector = n_v > 0 ? std::sqrt(2.0 * sum_v2_observed / n_v) : 0.0;
 
   // Per image and per camera statistics, flagged observations.
   result->images.resize(num_images);

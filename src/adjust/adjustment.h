@@ -65,10 +65,21 @@ struct AdjustOptions {
 };
 
 struct ObservationResult {
-  Eigen::Vector2d v = Eigen::Vector2d::Zero();           // x'_obs − x'(adjusted), observed units
+  // x'_obs − x'(adjusted), observed units, in the residual space (block.h
+  // ObservationResiduals: corrected coordinates under a backward lens model)
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  Eigen::Vector2d v_observed = Eigen::Vector2d::Zero();  // the same in observed space
   Eigen::Vector2d normalized = Eigen::Vector2d::Zero();  // v / σ
   bool flagged = false;
   bool valid = true;  // false if it no longer projects
+};
+
+// A distance observation after the adjustment: v = measured − adjusted
+// (object units) and v/σ.
+struct DistanceResult {
+  double adjusted = 0.0;
+  double v = 0.0;
+  double normalized = 0.0;
 };
 
 struct ImageStats {
@@ -111,6 +122,16 @@ struct AdjustResult {
   int redundancy = 0;
   double sigma0 = 0.0;  // a-posteriori σ0 = sqrt(vᵀPv / redundancy), without the robust loss
   double rms_image_residual = 0.0;  // over all image coordinates (observed units)
+  // The same in observed space (differs where a camera's G corrects the
+  // observation: PhotoModeler's "overall RMS"), and whether any does.
+  double rms_observed_residual = 0.0;
+  bool residual_space_corrected = false;
+  // RMS of the residual vectors' length |v| in observed space (observed
+  // units): √2 × rms_observed_residual for round residuals; PhotoModeler's
+  // "overall RMS".
+  double rms_observed_vector = 0.0;
+  // One per Block::distances, in order.
+  std::vector<DistanceResult> distances;
   std::vector<ObservationResult> observations;  // per block observation
   std::vector<ImageStats> images;
   std::vector<CameraStats> cameras;

@@ -186,4 +186,23 @@ bool ImageProjector::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) 
   return table_.ProjectIdeal(Xbar, &xp) && chain_->Correct(xp, xpk);
 }
 
+bool ObservationResiduals(const models::ImageChain& chain, const Eigen::Vector3d& Xbar,
+                          const Eigen::Vector2d& xp_obs, Eigen::Vector2d* v,
+                          Eigen::Vector2d* v_observed) {
+  Eigen::Vector2d xpk;
+  if (!chain.Project(Xbar, &xpk)) return false;
+  *v_observed = xp_obs - xpk;
+  if (!chain.corrects_observation()) {
+    *v = *v_observed;
+    return true;
+  }
+  Eigen::Vector2d xp, predicted, corrected;
+  if (!chain.ProjectIdeal(Xbar, &xp) || !chain.CorrectToResidualSpace(xp, &predicted) ||
+      !chain.ObservationToResidualSpace(xp_obs, &corrected, nullptr)) {
+    return false;
+  }
+  *v = corrected - predicted;
+  return true;
+}
+
 }  // namespace uniat::adjust

@@ -87,6 +87,15 @@ struct AttitudePrior {
   Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
 };
 
+// A measured distance between two object points (a scale bar), object
+// units, with its σ.
+struct DistanceObservation {
+  int point1 = -1, point2 = -1;
+  double distance = 0.0;
+  double sigma = 0.0;
+  int line = 0;  // in Block::distance_file
+};
+
 struct Block {
   std::vector<Camera> cameras;
   std::vector<Image> images;
@@ -95,6 +104,9 @@ struct Block {
   // The file Observation::line refers to (for messages; empty if none).
   std::string observation_file;
   std::vector<ParamPrior> param_priors;
+  // Distances between object points (scale bars) and their table file.
+  std::vector<DistanceObservation> distances;
+  std::string distance_file;
   std::vector<AttitudePrior> attitude_priors;
   // Freedom of the object-system (U) parameters, one per U stage.
   std::vector<ParamFreedom> object_system_freedom;
@@ -125,6 +137,16 @@ Eigen::Vector3d ObjectCentre(const Image& image, const Eigen::Vector3d& x);
 // of its chain, whether the residual's U shortcut applies): images of one
 // kind share the table choice's timings (universal/evaluation_choice.h).
 std::string EvaluationKind(const Block& block, int j, bool u_fixed);
+
+// One observation's residual (rigorous chain) in the residual space
+// (universal/chain.h), v = B(x'_k,obs) − G_f(F(U(X̄))) — what the adjustment
+// minimises — and in observed space, v_observed = x'_k,obs − G(F(U(X̄))),
+// with an observation-side correction B inverted by Newton. Both are the
+// same where G has no observation-side correction. False where the chain
+// is undefined.
+bool ObservationResiduals(const models::ImageChain& chain, const Eigen::Vector3d& Xbar,
+                          const Eigen::Vector2d& xp_obs, Eigen::Vector2d* v,
+                          Eigen::Vector2d* v_observed);
 
 // The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.
 double DefaultTolerance(const std::string& unit);

@@ -70,6 +70,27 @@ bool AnyStageJacobian(double** jacobians, int num_blocks) {
   return false;
 }
 
+// The observation in the residual space (ImageChain::
+// ObservationToResidualSpace): itself unless G corrects the observation.
+// With `B_p`, its Jacobian w.r.t. the G parameters (left zero otherwise).
+bool ObservedInResidualSpace(const models::ImageChain& chain, const Eigen::Vector2d& xp_obs,
+                             Eigen::Vector2d* xr, models::ChainParamJacobian<2>* B_p) {
+  if (!chain.corrects_observation()) {
+    *xr = xp_obs;
+    return true;
+  }
+  return chain.ObservationToResidualSpace(xp_obs, xr, B_p);
+}
+
+// Subtracts ∂B(x'_k,obs)/∂p from the G columns of J_all (the residual is
+// B(x'_k,obs) − prediction, and J_all holds the prediction's derivatives).
+void SubtractObservationJacobian(const models::ImageChain& chain,
+                                 const models::ChainParamJacobian<2>& B_p,
+                                 models::ChainParamJacobian<2>* J_all) {
+  if (!chain.corrects_observation() || B_p.cols() == 0) return;
+  J_all->rightCols(B_p.cols()) -= B_p;
+}
+
 }  // namespace
 
 std::vector<double*> ChainParameterBlocks(models::ImageChain* chain) {
@@ -165,22 +186,28 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   }
   const models::TaylorSegment& segment =
       sticky ? table_->segment(segment_) : table_->Find(Xbar);
+  Eigen::Vector2d xr_obs;
   if (jacobians == nullptr) {
-    if (!segment.Evaluate(Xbar, &xp) || !chain_->Correct(xp, &xpk)) return false;
+    if (!segment.Evaluate(Xbar, &xp) || !chain_->CorrectToResidualSpace(xp, &xpk) ||
+        !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, nullptr)) {
+      return false;
+    }
     Eigen::Map<Eigen::Vector2d> r(residuals);
-    r = sqrt_info_ * (xp_obs_ - xpk);
+    r = sqrt_info_ * (xr_obs - xpk);
     return true;
   }
   if (!segment.EvaluateWithJacobian(Xbar, &xp, &J_form)) return false;
   const int num_blocks = static_cast<int>(parameter_block_sizes().size());
   const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);
   Eigen::Matrix2d G_xp;
-  models::ChainParamJacobian<2> J_p;
-  if (!chain_->EvaluateCorrection(xp, &xpk, &G_xp, stage_jacobians ? &J_p : nullptr)) {
+  models::ChainParamJacobian<2> J_p, B_p;
+  if (!chain_->EvaluateResidualSpaceCorrection(xp, &xpk, &G_xp,
+                                               stage_jacobians ? &J_p : nullptr) ||
+      !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, stage_jacobians ? &B_p : nullptr)) {
     return false;
   }
   Eigen::Map<Eigen::Vector2d> r(residuals);
-  r = sqrt_info_ * (xp_obs_ - xpk);
+  r = sqrt_info_ * (xr_obs - xpk);
   if (jacobians == nullptr) return true;
   if (jacobians[0] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
@@ -201,6 +228,7 @@ bool UniversalResidual::Evaluate(double const* const* parameters, double* residu
   J_all.setZero(2, chain_->num_params());
   J_all.leftCols(J_ideal.cols()) = G_xp * J_ideal;
   if (num_G > 0) J_all.rightCols(num_G) = J_p;
+  SubtractObservationJacobian(*chain_, B_p, &J_all);
   WriteStageJacobians(*layout_, sqrt_info_, J_all, jacobians);
   return true;
 }
@@ -218,10 +246,14 @@ bool UniversalResidual::UFixedFor(const models::ImageChain& chain, const Residua
 bool UniversalResidual::EvaluateDirect(const Eigen::Vector3d& Xbar, double* residuals,
                                        double** jacobians) const {
   Eigen::Map<Eigen::Vector2d> r(residuals);
+  Eigen::Vector2d xr_obs;
   if (jacobians == nullptr) {
-    Eigen::Vector2d xpk;
-    if (!chain_->Project(Xbar, &xpk)) return false;
-    r = sqrt_info_ * (xp_obs_ - xpk);
+    Eigen::Vector2d xp, xpk;
+    if (!chain_->ProjectIdeal(Xbar, &xp) || !chain_->CorrectToResidualSpace(xp, &xpk) ||
+        !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, nullptr)) {
+      return false;
+    }
+    r = sqrt_info_ * (xr_obs - xpk);
     return true;
   }
   // One evaluation of F∘U gives x', K = ∂x'/∂X̄ and the parameter Jacobian.
@@ -231,11 +263,13 @@ bool UniversalResidual::EvaluateDirect(const Eigen::Vector3d& Xbar, double* resi
   const bool stage_jacobians = AnyStageJacobian(jacobians, num_blocks);
   Eigen::Vector2d xpk;
   Eigen::Matrix2d G_xp;
-  models::ChainParamJacobian<2> J_p;
-  if (!chain_->EvaluateCorrection(d.xp, &xpk, &G_xp, stage_jacobians ? &J_p : nullptr)) {
+  models::ChainParamJacobian<2> J_p, B_p;
+  if (!chain_->EvaluateResidualSpaceCorrection(d.xp, &xpk, &G_xp,
+                                               stage_jacobians ? &J_p : nullptr) ||
+      !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, stage_jacobians ? &B_p : nullptr)) {
     return false;
   }
-  r = sqrt_info_ * (xp_obs_ - xpk);
+  r = sqrt_info_ * (xr_obs - xpk);
   if (jacobians[0] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
     J_X = -sqrt_info_ * G_xp * d.K;
@@ -246,6 +280,7 @@ bool UniversalResidual::EvaluateDirect(const Eigen::Vector3d& Xbar, double* resi
   J_all.setZero(2, chain_->num_params());
   J_all.leftCols(d.J_p.cols()) = G_xp * d.J_p;
   if (num_G > 0) J_all.rightCols(num_G) = J_p;
+  SubtractObservationJacobian(*chain_, B_p, &J_all);
   WriteStageJacobians(*layout_, sqrt_info_, J_all, jacobians);
   return true;
 }
@@ -278,23 +313,31 @@ RigorousChainResidual::RigorousChainResidual(const models::ImageChain* chain,
 bool RigorousChainResidual::Evaluate(double const* const* parameters, double* residuals,
                                      double** jacobians) const {
   const Eigen::Map<const Eigen::Vector3d> Xbar(parameters[0]);
+  Eigen::Vector2d xr_obs;
   if (jacobians == nullptr) {
-    Eigen::Vector2d xpk;
-    if (!chain_->Project(Xbar, &xpk)) return false;
+    models::ChainDerivatives d;
+    if (!chain_->EvaluateResidualSpace(Xbar, models::Order::kValue, &d) ||
+        !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, nullptr)) {
+      return false;
+    }
     Eigen::Map<Eigen::Vector2d> r(residuals);
-  r = sqrt_info_ * (xp_obs_ - xpk);
+    r = sqrt_info_ * (xr_obs - d.xpk);
     return true;
   }
   models::ChainDerivatives d;
-  if (!chain_->Evaluate(Xbar, models::Order::kFirst, &d, models::DerivativeSource::kAutodiff)) {
+  models::ChainParamJacobian<2> B_p;
+  if (!chain_->EvaluateResidualSpace(Xbar, models::Order::kFirst, &d,
+                                     models::DerivativeSource::kAutodiff) ||
+      !ObservedInResidualSpace(*chain_, xp_obs_, &xr_obs, &B_p)) {
     return false;
   }
   Eigen::Map<Eigen::Vector2d> r(residuals);
-  r = sqrt_info_ * (xp_obs_ - d.xpk);
+  r = sqrt_info_ * (xr_obs - d.xpk);
   if (jacobians[0] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_X(jacobians[0]);
     J_X = -sqrt_info_ * d.J_X;
   }
+  SubtractObservationJacobian(*chain_, B_p, &d.J_p);
   WriteStageJacobians(*layout_, sqrt_info_, d.J_p, jacobians);
   return true;
 }

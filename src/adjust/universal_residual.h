@@ -5,6 +5,11 @@
 //
 // T the image's segment table (the Taylor form of F∘U), G applied exactly,
 // S = Σ^(-1/2) of the observation (whitened, so ceres::Covariance applies).
+// Where G ends in observation-side corrections B (a backward lens model,
+// models/model.h ImageCorrection::corrects_observation) the residual is
+// formed in corrected coordinates, r = S · (B(x'_k,obs) − G_f(T(X̄)))
+// (universal/chain.h "The residual space"), and ∂r/∂(B's parameters) comes
+// from the observation alone; the tables are untouched.
 // ∂r/∂X̄ comes from the Taylor form; ∂r/∂(image parameters) from the model at
 // the point (ImageChain::EvaluateIdeal: frame in closed form; a pushbroom at
 // the scan time the segment predicts, without iterating). An image whose

@@ -16,6 +16,7 @@
 #include "io/text_table.h"
 #include "universal/chain.h"
 #include "models/rotation.h"
+#include "models/rotation_convention.h"
 #include "models/taking/rpc_model.h"
 
 namespace uniat::io {
@@ -83,8 +84,10 @@ bool HasQuaternion(const models::Model& m) {
 }
 
 // Defaults, then the given values; ω φ κ become the quaternion.
-std::vector<double> ResolveParams(const JsonDocument& doc, const std::string& ptr,
-                                  const models::Model& model, const GivenParams& given) {
+std::vector<double> ResolveParams(
+    const JsonDocument& doc, const std::string& ptr, const models::Model& model,
+    const GivenParams& given,
+    models::RotationConvention convention = models::RotationConvention::kOmegaPhiKappa) {
   std::vector<double> values = model.DefaultParams();
   for (const auto& [name, v] : given) {
     const int index = model.ParamIndex(name);
@@ -96,8 +99,11 @@ std::vector<double> ResolveParams(const JsonDocument& doc, const std::string& pt
     if (given.count("qw") || given.count("qx") || given.count("qy") || given.count("qz")) {
       doc.Fail(ptr, "give the rotation either as omega phi kappa or as qw qx qy qz, not both");
     }
+    // The three angles in the project's convention (models/rotation_convention.h).
+    const std::array<std::string, 3> names = models::AngleNames(convention);
+    const double a[3] = {given.at(names[0]), given.at(names[1]), given.at(names[2])};
     double q[4];
-    models::QuaternionFromOmegaPhiKappa(given.at("omega"), given.at("phi"), given.at("kappa"), q);
+    models::QuaternionFromAngles(convention, a, q);
     for (int i = 0; i < 4; ++i) values[model.ParamIndex(std::string("q") + "wxyz"[i])] = q[i];
   } else if (HasQuaternion(model)) {
     const double n = std::sqrt(values[model.ParamIndex("qw")] * values[model.ParamIndex("qw")] +
@@ -308,22 +314,24 @@ void ReadImageRpc(const std::string& path, const models::TakingModel& F, ImageSp
 
 std::vector<ImageSpec> ReadImageSpecs(const JsonDocument& doc, const json& root,
                                       const std::map<std::string, CameraSpec>& cameras,
-                                      AngleUnit unit) {
+                                      AngleUnit unit, models::RotationConvention convention) {
   std::vector<ImageSpec> out;
   if (!root.contains("images")) doc.Fail("", "missing \"images\" (a list, or a table file)");
   const json& images = root["images"];
   if (images.is_string()) {
     const std::string file = Resolve(doc.path(), images.get<std::string>());
     for (const TableRow& row : ReadTable(file)) {
+      const std::array<std::string, 3> angles = models::AngleNames(convention);
       if (row.fields.size() < 8) {
-        throw ReadError(file, row.line, "expected 'id camera X0 Y0 Z0 omega phi kappa'");
+        throw ReadError(file, row.line, "expected 'id camera X0 Y0 Z0 " + angles[0] + " " +
+                                            angles[1] + " " + angles[2] + "'");
       }
       ImageSpec s;
       s.id = row.fields[0];
       s.camera = row.fields[1];
       s.file = file;
       s.line = row.line;
-      const char* names[6] = {"X0", "Y0", "Z0", "omega", "phi", "kappa"};
+      const std::string names[6] = {"X0", "Y0", "Z0", angles[0], angles[1], angles[2]};
       for (int k = 0; k < 6; ++k) {
         double v = ParseNumber(file, row, 2 + k, names[k]);
         if (k >= 3) v *= RadiansPer(unit);
@@ -447,6 +455,36 @@ bool ParseAngleUnit(const std::string& text, AngleUnit* unit) {
 
 namespace {
 
+// The distance table `point1 point2 distance sigma` (object units).
+void ReadDistances(const std::string& file, const std::map<std::string, int>& point_index,
+                   adjust::Block* block) {
+  std::set<std::pair<int, int>> seen;
+  block->distance_file = file;
+  for (const TableRow& row : ReadTable(file)) {
+    if (row.fields.size() != 4) {
+      throw ReadError(file, row.line, "expected 'point1 point2 distance sigma'");
+    }
+    adjust::DistanceObservation d;
+    d.line = row.line;
+    for (int k = 0; k < 2; ++k) {
+      auto it = point_index.find(row.fields[k]);
+      if (it == point_index.end()) {
+        throw ReadError(file, row.line, "unknown point '" + row.fields[k] + "'");
+      }
+      (k == 0 ? d.point1 : d.point2) = it->second;
+    }
+    if (d.point1 == d.point2) throw ReadError(file, row.line, "a distance needs two points");
+    if (!seen.insert(std::minmax(d.point1, d.point2)).second) {
+      throw ReadError(file, row.line, "duplicate distance " + row.fields[0] + " " + row.fields[1]);
+    }
+    d.distance = ParseNumber(file, row, 2, "distance");
+    d.sigma = ParseNumber(file, row, 3, "sigma");
+    if (!(d.distance > 0.0)) throw ReadError(file, row.line, "'distance' must be > 0");
+    if (!(d.sigma > 0.0)) throw ReadError(file, row.line, "'sigma' must be > 0");
+    block->distances.push_back(d);
+  }
+}
+
 Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry& registry) {
   const std::string& path = doc.path();
   Project project;
@@ -462,7 +500,8 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   CheckKeys(doc, root, "",
             {"uniat_project", "description", "angle_unit", "object_system",
              "reference_object_system", "height_range", "segments",
-             "cameras", "images", "points", "observations", "control", "gnss", "priors", "attitude", "adjustment"},
+             "cameras", "images", "points", "observations", "control", "gnss", "priors", "attitude",
+             "distances", "rotation", "adjustment"},
             "project");
   if (!root.contains("angle_unit")) doc.Fail("", "missing \"angle_unit\" (deg, gon or rad)");
   if (!root["angle_unit"].is_string() ||
@@ -470,6 +509,11 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     doc.Fail("/angle_unit", "\"angle_unit\" must be deg, gon or rad");
   }
   const AngleUnit unit = project.angle_unit;
+  if (root.contains("rotation") &&
+      !(root["rotation"].is_string() &&
+        models::ParseRotationConvention(root["rotation"].get<std::string>(), &project.rotation))) {
+    doc.Fail("/rotation", "\"rotation\" must be omega-phi-kappa, phi-omega-kappa or kappa-phi-omega");
+  }
   adjust::Block& block = project.block;
 
   std::vector<std::vector<bool>> U_given;
@@ -521,7 +565,8 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
 
   // Block-dependent defaults of U (a tangent point at the block centre, a
   // radius at its latitude, a refraction constant for its flying height).
-  const std::vector<ImageSpec> image_specs = ReadImageSpecs(doc, root, cameras, unit);
+  const std::vector<ImageSpec> image_specs =
+      ReadImageSpecs(doc, root, cameras, unit, project.rotation);
   // RPC cameras: px only; an extent not given is the union of its images'
   // RPC formats (each image's from its file).
   for (auto& [id, spec] : cameras) {
@@ -669,7 +714,7 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
                                     &why);  // ReadError "file:line: ..." passes through
       if (!F.model) fail("image '" + s.id + "': " + why);
     }
-    F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given);
+    F.params = ResolveParams(doc, s.ptr.empty() ? cam.ptr : s.ptr, *cam.F, F_given, project.rotation);
     std::vector<models::Stage<models::ImageCorrection>> G;
     for (size_t g = 0; g < cam.G.size(); ++g) {
       GivenParams given = cam.G_given[g];
@@ -801,6 +846,15 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
     if (!(v > 0.0)) throw ReadError(file, row.line, "'" + name + "' must be > 0, got " + row.fields[field]);
     return v;
   };
+  auto nonnegative = [](const std::string& file, const TableRow& row, int field,
+                        const std::string& name) {
+    const double v = ParseNumber(file, row, field, name);
+    if (!(v >= 0.0)) {
+      throw ReadError(file, row.line, "'" + name + "' must be >= 0 (0 fixes the coordinate), got " +
+                                          row.fields[field]);
+    }
+    return v;
+  };
   auto find_image = [&](const std::string& file, const TableRow& row) {
     auto it = image_index.find(row.fields[0]);
     if (it == image_index.end()) throw ReadError(file, row.line, "unknown image '" + row.fields[0] + "'");
@@ -817,8 +871,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       if (!seen.insert(id).second) throw ReadError(file, row.line, "duplicate control point '" + id + "'");
       const Eigen::Vector3d X(ParseNumber(file, row, 1, "X"), ParseNumber(file, row, 2, "Y"),
                               ParseNumber(file, row, 3, "Z"));
-      const Eigen::Vector3d sigma(positive(file, row, 4, "sigmaX"), positive(file, row, 5, "sigmaY"),
-                                  positive(file, row, 6, "sigmaZ"));
+      // σ = 0 fixes that coordinate (a constant of the adjustment).
+      const Eigen::Vector3d sigma(nonnegative(file, row, 4, "sigmaX"),
+                                  nonnegative(file, row, 5, "sigmaY"),
+                                  nonnegative(file, row, 6, "sigmaZ"));
       bool check = false;
       if (row.fields.size() == 8) {
         if (row.fields[7] != "check") {
@@ -869,6 +925,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       }
       block.observations.push_back(o);
     }
+  }
+
+  if (const std::string file = table_path("distances"); !file.empty()) {
+    ReadDistances(file, point_index, &block);
   }
 
   // Priors on F's parameters (block.param_priors) from the gnss and priors
@@ -1052,8 +1112,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
   if (const std::string file = table_path("attitude"); !file.empty()) {
     std::set<int> seen;
     for (const TableRow& row : ReadTable(file)) {
+      const std::array<std::string, 3> angles = models::AngleNames(project.rotation);
       if (row.fields.size() != 7) {
-        throw ReadError(file, row.line, "expected 'image omega phi kappa sigma_omega sigma_phi sigma_kappa'");
+        throw ReadError(file, row.line, "expected 'image " + angles[0] + " " + angles[1] + " " +
+                                            angles[2] + " sigma_omega sigma_phi sigma_kappa'");
       }
       adjust::AttitudePrior prior;
       prior.image = find_image(file, row);
@@ -1062,9 +1124,10 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       }
       const double k = RadiansPer(unit);
       double q[4];
-      models::QuaternionFromOmegaPhiKappa(k * ParseNumber(file, row, 1, "omega"),
-                                          k * ParseNumber(file, row, 2, "phi"),
-                                          k * ParseNumber(file, row, 3, "kappa"), q);
+      const double a[3] = {k * ParseNumber(file, row, 1, angles[0]),
+                           k * ParseNumber(file, row, 2, angles[1]),
+                           k * ParseNumber(file, row, 3, angles[2])};
+      models::QuaternionFromAngles(project.rotation, a, q);
       prior.q = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
       prior.sigma = k * Eigen::Vector3d(positive(file, row, 4, "sigma_omega"),
                                         positive(file, row, 5, "sigma_phi"),
@@ -1178,6 +1241,16 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
       if (new_index[o.point] < 0) continue;
       o.point = new_index[o.point];
       obs.push_back(o);
+    }
+    for (adjust::DistanceObservation& d : block.distances) {
+      for (int* point : {&d.point1, &d.point2}) {
+        if (new_index[*point] < 0) {
+          throw ReadError(block.distance_file, d.line,
+                          "point '" + block.points[*point].id +
+                              "' of the distance is seen in fewer than two images");
+        }
+        *point = new_index[*point];
+      }
     }
     block.points = std::move(kept);
     block.observations = std::move(obs);

@@ -30,6 +30,7 @@
 #include "adjust/adjustment.h"
 #include "adjust/block.h"
 #include "models/registry.h"
+#include "models/rotation_convention.h"
 
 namespace uniat::io {
 
@@ -51,6 +52,8 @@ bool CentreParams(const models::TakingModel& F, const std::vector<double>& param
 struct Project {
   std::string path;  // the project file
   AngleUnit angle_unit = AngleUnit::kDeg;
+  // "rotation": the convention of every ω φ κ in the files (images, attitude).
+  models::RotationConvention rotation = models::RotationConvention::kOmegaPhiKappa;
   adjust::Block block;
   // "reference_object_system": the map grid the coordinates are given in
   // (optional): U's defaults take the latitude from it, and the report says

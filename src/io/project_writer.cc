@@ -12,6 +12,7 @@
 #include "io/atomic_file.h"
 #include "io/project.h"
 #include "models/rotation.h"
+#include "models/rotation_convention.h"
 
 namespace uniat::io {
 namespace {
@@ -28,11 +29,12 @@ void MakeDir(const std::string& dir) {
 std::string Path(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
 
 void ImageRow(std::ostream& out, const adjust::Image& image, bool with_camera,
-              const adjust::Block& block) {
+              const adjust::Block& block,
+              models::RotationConvention convention = models::RotationConvention::kOmegaPhiKappa) {
   const auto& F = image.chain.F();
   const int qw = F.model->ParamIndex("qw");
   double opk[3] = {0, 0, 0};
-  if (qw >= 0) models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
+  if (qw >= 0) models::AnglesFromQuaternion(convention, &F.params[qw], opk);
   out << image.id << " ";
   if (with_camera) out << block.cameras[image.camera].id << " ";
   const Eigen::Vector3d centre = adjust::ObjectCentre(image);  // X̄, as files give it
@@ -125,12 +127,16 @@ nlohmann::json CameraJson(const adjust::Block& block, int c) {
 
 }  // namespace
 
-void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description) {
+void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description,
+                  models::RotationConvention rotation) {
   MakeDir(dir);
   nlohmann::json project;
   project["uniat_project"] = 1;
   project["description"] = description;
   project["angle_unit"] = "deg";
+  if (rotation != models::RotationConvention::kOmegaPhiKappa) {
+    project["rotation"] = models::ToString(rotation);
+  }
   project["height_range"] = {block.height_min, block.height_max};
   if (!block.images.empty() && !block.images[0].chain.U().empty()) {
     // Object-system parameters are the block's: any image holds them.
@@ -184,8 +190,13 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
 
   std::ostringstream images, points, observations, control, gnss, priors;
   for (auto* s : {&images, &points, &observations, &control, &gnss, &priors}) *s << std::setprecision(12);
-  images << "# start values; angles in deg\n# id camera X0 Y0 Z0 omega phi kappa\n";
-  for (const auto& image : block.images) ImageRow(images, image, true, block);
+  const std::array<std::string, 3> angles = models::AngleNames(rotation);
+  images << "# start values; angles in deg"
+         << (rotation == models::RotationConvention::kOmegaPhiKappa
+                 ? std::string()
+                 : ", rotation " + models::ToString(rotation))
+         << "\n# id camera X0 Y0 Z0 " << angles[0] << " " << angles[1] << " " << angles[2] << "\n";
+  for (const auto& image : block.images) ImageRow(images, image, true, block, rotation);
   points << "# start values\n# id X Y Z\n";
   bool has_control = false;
   control << "# point X Y Z sigma_X sigma_Y sigma_Z [check]\n";
@@ -293,6 +304,16 @@ void WriteProject(const std::string& dir, const adjust::Block& block, const std:
   if (has_control) WriteFileAtomically(Path(dir, "control.txt"), control.str());
   if (has_gnss) WriteFileAtomically(Path(dir, "gnss.txt"), gnss.str());
   if (has_priors) WriteFileAtomically(Path(dir, "priors.txt"), priors.str());
+  if (!block.distances.empty()) {
+    std::ostringstream distances;
+    distances << std::setprecision(17) << "# point1 point2 distance sigma   (object units)\n";
+    for (const adjust::DistanceObservation& d : block.distances) {
+      distances << block.points[d.point1].id << " " << block.points[d.point2].id << " "
+                << d.distance << " " << d.sigma << "\n";
+    }
+    project["distances"] = "distances.txt";
+    WriteFileAtomically(Path(dir, "distances.txt"), distances.str());
+  }
   WriteFileAtomically(Path(dir, "project.json"), project.dump(2) + "\n");
 }
 

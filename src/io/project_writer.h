@@ -9,6 +9,7 @@
 #include <string>
 
 #include "adjust/block.h"
+#include "models/rotation_convention.h"
 
 namespace uniat::io {
 
@@ -19,7 +20,10 @@ namespace uniat::io {
 // `description` goes into the project file. Throws std::runtime_error (and
 // writes no file) for priors the files cannot carry: on a parameter the
 // model lacks, or on part of a projection centre.
-void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description);
+// The image table's angles follow `rotation` (models/rotation_convention.h;
+// written as the project's "rotation" unless it is omega-phi-kappa).
+void WriteProject(const std::string& dir, const adjust::Block& block, const std::string& description,
+                  models::RotationConvention rotation = models::RotationConvention::kOmegaPhiKappa);
 
 // Writes the true values: dir/truth_images.txt (id X0 Y0 Z0 omega phi kappa,
 // deg; no row, but a comment, for images without a centre and rotation of

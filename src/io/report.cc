@@ -11,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "universal/chain.h"
 #include "models/rotation.h"
+#include "models/rotation_convention.h"
 #include "models/taking/rpc_model.h"
 
 namespace uniat::io {
@@ -51,13 +52,14 @@ std::string AngleName(AngleUnit unit) {
   return unit == AngleUnit::kDeg ? "deg" : unit == AngleUnit::kGon ? "gon" : "rad";
 }
 
-// ω φ κ (file unit) of an image's taking model, or false if it has no
-// quaternion.
-bool ImageAngles(const adjust::Image& image, AngleUnit unit, double* opk) {
+// The rotation angles (file unit, the project's convention) of an image's
+// taking model, or false if it has no quaternion.
+bool ImageAngles(const adjust::Image& image, AngleUnit unit, models::RotationConvention convention,
+                 double* opk) {
   const auto& F = image.chain.F();
   const int qw = F.model->ParamIndex("qw");
   if (qw < 0) return false;
-  models::OmegaPhiKappaFromQuaternion(&F.params[qw], &opk[0], &opk[1], &opk[2]);
+  models::AnglesFromQuaternion(convention, &F.params[qw], opk);
   for (int i = 0; i < 3; ++i) opk[i] /= RadiansPer(unit);
   return true;
 }
@@ -82,7 +84,7 @@ std::vector<ImageParamForFiles> ImageParamsForFiles(const Project& project,
   for (size_t j = 0; j < block.images.size() && j < r.image_position_sigma.size(); ++j) {
     const adjust::Image& image = block.images[j];
     double opk[3];
-    if (ImageAngles(image, project.angle_unit, opk)) continue;  // it has its row
+    if (ImageAngles(image, project.angle_unit, project.rotation, opk)) continue;  // it has its row
     const Eigen::Vector3d centre = adjust::ObjectCentre(image);
     std::array<int, 3> index;
     if (!centre.allFinite() ||
@@ -187,6 +189,63 @@ nlohmann::json ReferenceJson(const Project& project) {
           {"error", d.error}};
 }
 
+// The image corrections G of a camera (from its first image): each model's
+// name and whether it corrects the ideal point (forward) or the
+// observation (backward).
+std::vector<std::pair<std::string, bool>> CameraCorrections(const adjust::Block& block,
+                                                            const std::string& camera_id) {
+  const int c = block.FindCamera(camera_id);
+  for (const adjust::Image& image : block.images) {
+    if (image.camera != c) continue;
+    std::vector<std::pair<std::string, bool>> out;
+    for (const auto& g : image.chain.G()) {
+      out.push_back({g.model->name(), g.model->corrects_observation()});
+    }
+    return out;
+  }
+  return {};
+}
+
+std::string CorrectionsText(const adjust::Block& block, const std::string& camera_id) {
+  std::string text;
+  for (const auto& [name, backward] : CameraCorrections(block, camera_id)) {
+    text += (text.empty() ? "" : ", ") + name +
+            (backward ? " (backward: corrects the observation)" : " (forward)");
+  }
+  return text.empty() ? "none" : text;
+}
+
+// The distance observations (scale bars): measured, adjusted, v, v/σ.
+nlohmann::json DistancesJson(const adjust::Block& block, const adjust::AdjustResult& r) {
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t k = 0; k < block.distances.size() && k < r.distances.size(); ++k) {
+    const adjust::DistanceObservation& d = block.distances[k];
+    out.push_back({{"point1", block.points[d.point1].id},
+                   {"point2", block.points[d.point2].id},
+                   {"distance", d.distance},
+                   {"sigma", d.sigma},
+                   {"adjusted", r.distances[k].adjusted},
+                   {"v", r.distances[k].v},
+                   {"normalized", r.distances[k].normalized}});
+  }
+  return out;
+}
+
+void DistancesMarkdown(const adjust::Block& block, const adjust::AdjustResult& r,
+                       std::ostream& md) {
+  if (block.distances.empty()) return;
+  md << "\n## Distances\n\nv = measured − adjusted (object units).\n\n"
+        "| point 1 | point 2 | measured | σ | adjusted | v | v/σ |\n"
+        "|---|---|---:|---:|---:|---:|---:|\n";
+  for (size_t k = 0; k < block.distances.size() && k < r.distances.size(); ++k) {
+    const adjust::DistanceObservation& d = block.distances[k];
+    md << "| " << block.points[d.point1].id << " | " << block.points[d.point2].id << " | "
+       << std::setprecision(10) << d.distance << " | " << std::setprecision(4) << d.sigma << " | "
+       << std::setprecision(10) << r.distances[k].adjusted << " | " << std::setprecision(4)
+       << r.distances[k].v << " | " << r.distances[k].normalized << " |\n";
+  }
+}
+
 nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
                           const adjust::AdjustResult& r) {
   using nlohmann::json;
@@ -204,7 +263,12 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
   }
   json cameras = json::array();
   for (const auto& c : r.cameras) {
-    cameras.push_back({{"id", c.id}, {"images", c.images}, {"observations", c.observations}, {"rms", c.rms}});
+    json corrections = json::array();
+    for (const auto& [name, backward] : CameraCorrections(block, c.id)) {
+      corrections.push_back({{"model", name}, {"corrects", backward ? "observation" : "ideal point"}});
+    }
+    cameras.push_back({{"id", c.id}, {"images", c.images}, {"observations", c.observations},
+                       {"rms", c.rms}, {"corrections", corrections}});
   }
   json params = json::array();
   for (const auto& p : r.camera_params) {
@@ -247,6 +311,9 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"usable", r.IsSolutionUsable()},
       {"seconds", r.seconds},
       {"rms_image_residual", r.rms_image_residual},
+      {"rms_observed_residual", r.rms_observed_residual},
+      {"rms_observed_vector", r.rms_observed_vector},
+      {"distances", DistancesJson(block, r)},
       {"unit", block.cameras.empty() ? "" : block.cameras[0].unit},
       {"check_points",
        {{"count", r.check_points.count},
@@ -292,7 +359,16 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   md << "| observation equations / unknowns / redundancy | " << r.num_observations << " / "
      << r.num_unknowns << " / " << r.redundancy << " |\n";
   md << "| σ0 (a posteriori) | " << r.sigma0 << " |\n";
-  md << "| RMS image residual | " << r.rms_image_residual << " " << unit << " |\n";
+  if (r.residual_space_corrected) {
+    md << "| RMS image residual (corrected coordinates: backward lens model, residual at the observation) | "
+       << r.rms_image_residual << " " << unit << " |\n";
+    md << "| RMS image residual (observed coordinates: the lens model inverted by Newton to 1e-10) | "
+       << r.rms_observed_residual << " " << unit << " |\n";
+    md << "| RMS residual vector length, observed (PhotoModeler's overall RMS) | "
+       << r.rms_observed_vector << " " << unit << " |\n";
+  } else {
+    md << "| RMS image residual | " << r.rms_image_residual << " " << unit << " |\n";
+  }
   md << "| initial → final cost (½Σr²) | " << r.summary.initial_cost << " → " << r.summary.final_cost << " |\n";
   md << "| iterations | " << static_cast<int>(r.summary.iterations.size()) - 1 << " ("
      << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
@@ -370,9 +446,11 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
       md << " |\n";
     }
   }
-  md << "\n## Cameras\n\n| camera | images | observations | RMS (" << unit << ") |\n|---|---:|---:|---:|\n";
+  md << "\n## Cameras\n\n| camera | images | observations | RMS (" << unit
+     << ") | image corrections |\n|---|---:|---:|---:|---|\n";
   for (const auto& c : r.cameras) {
-    md << "| " << c.id << " | " << c.images << " | " << c.observations << " | " << c.rms << " |\n";
+    md << "| " << c.id << " | " << c.images << " | " << c.observations << " | " << c.rms << " | "
+       << CorrectionsText(block, c.id) << " |\n";
   }
   md << "\n### Camera and object-system parameters\n\n| block | parameter | value | σ | |\n|---|---|---:|---:|---|\n";
   for (const auto& p : r.camera_params) {
@@ -392,6 +470,7 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
          << std::setprecision(4) << " | " << p.sigma << " | " << e.unit << " |\n";
     }
   }
+  DistancesMarkdown(block, r, md);
   md << "\n## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";
   if (r.flagged.empty()) {
     md << "None.\n";
@@ -430,13 +509,23 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
 
   std::ostringstream images;
   images << std::setprecision(12);
-  images << "# uniat adjusted orientations; angles in " << angle << "\n"
-         << "# id X0 Y0 Z0 omega phi kappa sigma_X0 sigma_Y0 sigma_Z0 sigma_omega sigma_phi sigma_kappa\n";
+  const std::array<std::string, 3> names = models::AngleNames(project.rotation);
+  images << "# uniat adjusted orientations; angles in " << angle
+         << (project.rotation == models::RotationConvention::kOmegaPhiKappa
+                 ? std::string()
+                 : ", rotation " + models::ToString(project.rotation))
+         << "\n"
+         << "# id X0 Y0 Z0 " << names[0] << " " << names[1] << " " << names[2]
+         << " sigma_X0 sigma_Y0 sigma_Z0 sigma_omega sigma_phi sigma_kappa"
+         << (project.rotation == models::RotationConvention::kOmegaPhiKappa
+                 ? ""
+                 : "   (the sigmas: of the omega-phi-kappa angles)")
+         << "\n";
   int without_row = 0;
   for (size_t j = 0; j < block.images.size(); ++j) {
     const auto& image = block.images[j];
     double opk[3] = {std::nan(""), std::nan(""), std::nan("")};
-    ImageAngles(image, project.angle_unit, opk);
+    ImageAngles(image, project.angle_unit, project.rotation, opk);
     const Eigen::Vector3d sr = r.image_rotation_sigma[j] / RadiansPer(project.angle_unit);
     const Eigen::Vector3d centre = adjust::ObjectCentre(image);  // X̄, as files give it
     // A taking model without a centre or rotation of its own (RPC, pushbroom)

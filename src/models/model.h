@@ -275,6 +275,30 @@ class ImageCorrection : public Model {
                                 CorrectionDerivatives* d) const {
     return Evaluate(params, xp, order, d);
   }
+
+  // Where the correction enters the residual.
+  //
+  // false (the default, "forward", computer-vision style): the model is
+  // x'_k = G(x'), evaluated at the ideal point, and the residual is
+  // x'_k,obs − G(x').
+  //
+  // true ("backward", photogrammetric style: PhotoModeler, DBAT camera
+  // models 1–5, AICON, Australis): the model defines the corrected point
+  // x'_c = B(x'_k) = x'_k + Δ(x'_k) of an OBSERVATION, and the residual is
+  // formed in corrected coordinates, B(x'_k,obs) − x'. Its Jacobian with
+  // respect to the parameters depends on the observation only, not on X̄.
+  // Apply and Evaluate still map ideal -> observed (object-to-image
+  // projection, simulation): they give B⁻¹ (Newton; see
+  // models/corrections/observation_correction.h). Observation-side
+  // corrections come after all forward ones in a chain.
+  virtual bool corrects_observation() const { return false; }
+  // x'_c = B(x'_k) with ∂x'_c/∂x'_k in G_xp, ∂x'_c/∂p in G_p (kFirst) and
+  // ∂²x'_c/∂x'_k² in G_xpxp (kSecond); d->xpk holds x'_c. False for a
+  // forward correction (the default) or where B is undefined.
+  virtual bool EvaluateObservation(const double* params, const Eigen::Vector2d& xp_obs,
+                                   Order order, CorrectionDerivatives* d) const {
+    return false;
+  }
 };
 
 }  // namespace uniat::models

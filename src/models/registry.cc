@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include "models/corrections/affine_correction.h"
+#include "models/corrections/brown_backward_correction.h"
 #include "models/corrections/brown_correction.h"
 #include "models/transforms/curvature_refraction_transform.h"
 #include "models/transforms/cylinder_transform.h"
@@ -111,6 +112,7 @@ void RegisterBuiltinModels(ModelRegistry* registry) {
   ok = ok && registry->AddCorrection(
                  "affine", [] { return std::make_unique<AffineCorrection>(); }, &error);
   ok = ok && registry->AddCorrection("brown", MakeBrownCorrection, &error);
+  ok = ok && registry->AddCorrection("brown-backward", MakeBrownBackwardCorrection, &error);
   CHECK(ok) << "registering the built-in models: " << error;
 }
 

@@ -22,6 +22,11 @@ ImageChain::ImageChain(std::vector<Stage<ObjectTransform>> U, Stage<TakingModel>
     offset += s.model ? s.model->num_params() : 0;
   }
   num_params_ = offset;
+  num_forward_G_ = 0;
+  while (num_forward_G_ < static_cast<int>(G_.size()) && G_[num_forward_G_].model &&
+         !G_[num_forward_G_].model->corrects_observation()) {
+    ++num_forward_G_;
+  }
   Refresh();
 }
 
@@ -77,8 +82,15 @@ bool ImageChain::Check(std::string* error) const {
              std::to_string(kMaxChainParams);
     return false;
   }
-  for (const auto& s : G_) {
-    if (!CheckStage(s, "image correction", error)) return false;
+  for (size_t i = 0; i < G_.size(); ++i) {
+    if (!CheckStage(G_[i], "image correction", error)) return false;
+    if (static_cast<int>(i) > num_forward_G_ && !G_[i].model->corrects_observation()) {
+      *error = "image correction '" + G_[i].model->name() +
+               "' corrects the ideal point but follows '" +
+               G_[num_forward_G_].model->name() +
+               "', which corrects the observation: list forward corrections first";
+      return false;
+    }
   }
   if (has_eye_) {
     Eigen::Vector3d eye;
@@ -134,13 +146,45 @@ bool ImageChain::ProjectIdeal(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xp) 
 }
 
 bool ImageChain::Correct(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk) const {
+  return CorrectStages(xp, xpk, static_cast<int>(G_.size()));
+}
+
+bool ImageChain::CorrectToResidualSpace(const Eigen::Vector2d& xp, Eigen::Vector2d* xr) const {
+  return CorrectStages(xp, xr, num_forward_G_);
+}
+
+bool ImageChain::CorrectStages(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk,
+                               int num_G) const {
   Eigen::Vector2d current = xp;
-  for (const auto& s : G_) {
+  for (int i = 0; i < num_G; ++i) {
     Eigen::Vector2d next;
-    if (!s.model->Apply(s.params.data(), current, &next)) return false;
+    if (!G_[i].model->Apply(G_[i].params.data(), current, &next)) return false;
     current = next;
   }
   *xpk = current;
+  return true;
+}
+
+bool ImageChain::ObservationToResidualSpace(const Eigen::Vector2d& xpk_obs, Eigen::Vector2d* xr,
+                                            ChainParamJacobian<2>* G_p) const {
+  const int num_G = num_params_ - (G_.empty() ? num_params_ : G_offsets_[0]);
+  if (G_p != nullptr) G_p->setZero(2, num_G);
+  Eigen::Vector2d current = xpk_obs;
+  CorrectionDerivatives bd;
+  const Order order = G_p != nullptr ? Order::kFirst : Order::kValue;
+  for (int s = static_cast<int>(G_.size()) - 1; s >= num_forward_G_; --s) {
+    const auto& stage = G_[s];
+    if (!stage.model->EvaluateObservation(stage.params.data(), current, order, &bd)) {
+      return false;
+    }
+    const int np = stage.model->num_params();
+    if (G_p != nullptr) {
+      *G_p = bd.G_xp * (*G_p);
+      if (np > 0) G_p->middleCols(G_offsets_[s] - G_offsets_[0], np) += bd.G_p.leftCols(np);
+    }
+    current = bd.xpk;
+  }
+  *xr = current;
   return true;
 }
 
@@ -297,12 +341,24 @@ bool ImageChain::EvaluateTakingAtTau(const Eigen::Vector3d& x, double tau, Eigen
 bool ImageChain::EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk,
                                     Eigen::Matrix2d* G_xp,
                                     ChainParamJacobian<2>* G_p) const {
+  return EvaluateCorrectionStages(xp, xpk, G_xp, G_p, static_cast<int>(G_.size()));
+}
+
+bool ImageChain::EvaluateResidualSpaceCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xr,
+                                                 Eigen::Matrix2d* G_xp,
+                                                 ChainParamJacobian<2>* G_p) const {
+  return EvaluateCorrectionStages(xp, xr, G_xp, G_p, num_forward_G_);
+}
+
+bool ImageChain::EvaluateCorrectionStages(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk,
+                                          Eigen::Matrix2d* G_xp, ChainParamJacobian<2>* G_p,
+                                          int num_stages) const {
   const int num_G = num_params_ - (G_.empty() ? num_params_ : G_offsets_[0]);
   Eigen::Vector2d current = xp;
   Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
   if (G_p != nullptr) G_p->setZero(2, num_G);
   CorrectionDerivatives gd;
-  for (size_t s = 0; s < G_.size(); ++s) {
+  for (int s = 0; s < num_stages; ++s) {
     const auto& stage = G_[s];
     if (!stage.model->Evaluate(stage.params.data(), current, Order::kFirst, &gd)) return false;
     const int np = stage.model->num_params();
@@ -320,8 +376,18 @@ bool ImageChain::EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* 
 
 bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
                           DerivativeSource source) const {
+  return EvaluateStages(Xbar, order, d, source, static_cast<int>(G_.size()));
+}
+
+bool ImageChain::EvaluateResidualSpace(const Eigen::Vector3d& Xbar, Order order,
+                                       ChainDerivatives* d, DerivativeSource source) const {
+  return EvaluateStages(Xbar, order, d, source, num_forward_G_);
+}
+
+bool ImageChain::EvaluateStages(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
+                                DerivativeSource source, int num_stages) const {
   if (!EvaluateIdeal(Xbar, order, &d->ideal, source)) return false;
-  if (order == Order::kValue) return Correct(d->ideal.xp, &d->xpk);
+  if (order == Order::kValue) return CorrectStages(d->ideal.xp, &d->xpk, num_stages);
   const bool second = order == Order::kSecond;
 
   Eigen::Vector2d current = d->ideal.xp;
@@ -332,7 +398,7 @@ bool ImageChain::Evaluate(const Eigen::Vector3d& Xbar, Order order, ChainDerivat
   P.leftCols(d->ideal.J_p.cols()) = d->ideal.J_p;
   Eigen::Matrix2d G_total = Eigen::Matrix2d::Identity();
   CorrectionDerivatives gd;
-  for (size_t s = 0; s < G_.size(); ++s) {
+  for (int s = 0; s < num_stages; ++s) {
     const auto& stage = G_[s];
     if (!(source == DerivativeSource::kAutodiff
               ? stage.model->EvaluateAutodiff(stage.params.data(), current, order, &gd)

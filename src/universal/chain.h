@@ -140,6 +140,26 @@ class ImageChain {
   // parameters, G columns only).
   bool EvaluateCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, Eigen::Matrix2d* G_xp,
                           ChainParamJacobian<2>* G_p) const;
+
+  // The residual space. Where G ends in observation-side corrections
+  // (ImageCorrection::corrects_observation, a backward lens model B), the
+  // residual is formed after the forward stages G_f and before B:
+  //   r = B(x'_k,obs) − G_f(F(U(X̄))),   B = B_1 ∘ … ∘ B_m (the stages in chain
+  // order, applied to the observation from the last), so that B's
+  // parameter Jacobian depends on the observation only. Without such
+  // stages the residual space is the observed one (B = identity).
+  bool corrects_observation() const { return num_forward_G_ < static_cast<int>(G_.size()); }
+  // G_f at x' (the prediction in residual space), as EvaluateCorrection.
+  bool CorrectToResidualSpace(const Eigen::Vector2d& xp, Eigen::Vector2d* xr) const;
+  bool EvaluateResidualSpaceCorrection(const Eigen::Vector2d& xp, Eigen::Vector2d* xr,
+                                       Eigen::Matrix2d* G_xp, ChainParamJacobian<2>* G_p) const;
+  // B(x'_k,obs) and ∂B/∂(G parameters) (2 × all G parameters, G columns
+  // only; may be null).
+  bool ObservationToResidualSpace(const Eigen::Vector2d& xpk_obs, Eigen::Vector2d* xr,
+                                  ChainParamJacobian<2>* G_p) const;
+  // G_f∘F∘U with derivatives up to `order` (Evaluate without B).
+  bool EvaluateResidualSpace(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
+                             DerivativeSource source = DerivativeSource::kModel) const;
   // x' = F(x) and ∂x'/∂(U and F parameters) at a cartesian point x, for a
   // chain whose U has neither free parameters nor a viewpoint: the U
   // columns are zero (the universal residual, which has x from its segment).
@@ -165,12 +185,20 @@ class ImageChain {
   // EvaluateIdeal, with F at `tau` where not null (kFirst only).
   bool EvaluateIdealWith(const Eigen::Vector3d& Xbar, Order order, IdealDerivatives* d,
                          DerivativeSource source, const double* tau) const;
+  // Evaluate, EvaluateCorrection and Correct over the first `num_G` G stages.
+  bool EvaluateStages(const Eigen::Vector3d& Xbar, Order order, ChainDerivatives* d,
+                      DerivativeSource source, int num_G) const;
+  bool EvaluateCorrectionStages(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk,
+                                Eigen::Matrix2d* G_xp, ChainParamJacobian<2>* G_p,
+                                int num_G) const;
+  bool CorrectStages(const Eigen::Vector2d& xp, Eigen::Vector2d* xpk, int num_G) const;
   std::vector<Stage<ObjectTransform>> U_;
   Stage<TakingModel> F_;
   std::vector<Stage<ImageCorrection>> G_;
   std::vector<int> U_offsets_, G_offsets_;
   int F_offset_ = 0;
   int num_params_ = 0;
+  int num_forward_G_ = 0;  // G stages before the first observation-side one
   bool has_eye_ = false;
   Eigen::Vector3d eye_ = Eigen::Vector3d::Zero();
   ParamJacobian<3> eye_p_;

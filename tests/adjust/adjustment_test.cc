@@ -13,6 +13,7 @@
 #include "sim/simulate.h"
 #include "models/transforms/curvature_refraction_transform.h"
 #include "models/transforms/helmert_transform.h"
+#include "models/corrections/brown_backward_correction.h"
 #include "models/rotation.h"
 
 namespace uniat::adjust {
@@ -478,6 +479,138 @@ TEST(Adjust, SigmaIsNaNNotZeroWhereThePrecisionIsNotDetermined) {
     }
   }
   EXPECT_GT(fixed, 0);
+}
+
+// A block simulated with the backward (photogrammetric) lens model: the
+// observations are the truth's ideal points with B inverted (Newton), the
+// adjustment forms its residuals in corrected coordinates, and the
+// self-calibration recovers c, the principal point, k1 and the aspect
+// within 3σ of the truth.
+TEST(Adjustment, SelfCalibrationWithBackwardBrownRecoversTheTruth) {
+  FrameBlockOptions o = SmallBlock(29);
+  o.strips = 3;
+  std::mt19937 rng(o.seed);
+  Block truth = FrameBlockTruth(o, &rng);
+  std::shared_ptr<const models::ImageCorrection> B = models::MakeBrownBackwardCorrection();
+  // k1 = 3e-11 px^-2: ~9 px at the format corner; aspect 2e-4: ~1 px.
+  const double k1 = 3.0e-11, aspect = 2.0e-4;
+  for (Image& image : truth.images) {
+    const std::vector<double>& F = image.chain.F().params;
+    const std::vector<double> g = {F[8], F[9], k1, 0.0, 0.0, 2.0e-8, -1.0e-8, aspect, 0.0};
+    image.chain = models::ImageChain(image.chain.U(), image.chain.F(), {{B, g}});
+  }
+  SimulatedBlock sim = ObserveTruth(truth, ObservationOptionsOf(o), &rng);
+  for (Image& image : sim.block.images) {
+    auto& F = image.chain.mutable_F_params();
+    F[7] += 20.0;
+    F[8] += 5.0;
+    F[9] -= 4.0;
+    auto& G = image.chain.mutable_G_params(0);
+    G[0] = F[8];
+    G[1] = F[9];
+    G[2] = 0.0;
+    G[7] = 0.0;
+    image.chain.Refresh();
+  }
+  sim.block.cameras[0].freedom.free = {"c", "xp_H", "yp_H", "k1", "aspect"};
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  ASSERT_TRUE(r.covariance_ok);
+  EXPECT_TRUE(r.residual_space_corrected);
+  const auto& truth_F = sim.truth.images[0].chain.F().params;
+  std::map<std::string, double> expected = {{"c", truth_F[7]}, {"xp_H", truth_F[8]},
+                                            {"yp_H", truth_F[9]}, {"k1", k1},
+                                            {"aspect", aspect}};
+  int checked = 0;
+  for (const ParamEstimate& e : r.camera_params) {
+    auto t = expected.find(e.name);
+    if (t == expected.end() || !e.free) continue;
+    ++checked;
+    ASSERT_GT(e.sigma, 0.0) << e.name;
+    EXPECT_LT(std::abs(e.value - t->second), 3.0 * e.sigma)
+        << e.name << " = " << e.value << " ± " << e.sigma << ", truth " << t->second;
+  }
+  EXPECT_EQ(checked, 5);
+  EXPECT_GT(r.sigma0, 0.9);
+  EXPECT_LT(r.sigma0, 1.1);
+}
+
+// Control with σ = 0 (DBAT, PhotoModeler): the coordinate is a constant of
+// the problem — it stays at its reference to the last bit, is neither an
+// unknown nor an observation (the redundancy is unchanged), and the datum
+// line says so. Per coordinate: X, Y fixed with Z weighted.
+TEST(Adjustment, ControlWithSigmaZeroIsFixedPerCoordinate) {
+  SimulatedBlock weighted = SimulateFrameBlock(SmallBlock(31));
+  SimulatedBlock fixed = weighted;
+  int num_control = 0;
+  for (ObjectPoint& p : fixed.block.points) {
+    if (p.kind != PointKind::kControl) continue;
+    p.sigma[0] = p.sigma[1] = 0.0;  // X, Y fixed, Z weighted
+    if (num_control++ == 0) p.sigma[2] = 0.0;  // and one point fixed in all three
+  }
+  ASSERT_GT(num_control, 3);
+  AdjustResult rw, rf;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &weighted.block, &rw, &error)) << error;
+  ASSERT_TRUE(Adjust(Quiet(), &fixed.block, &rf, &error)) << error;
+  EXPECT_EQ(rf.redundancy, rw.redundancy);
+  EXPECT_EQ(rf.num_unknowns, rw.num_unknowns - (2 * num_control + 1));
+  EXPECT_NE(rf.datum.find("σ = 0 fixed"), std::string::npos) << rf.datum;
+  bool first = true;
+  for (size_t i = 0; i < fixed.block.points.size(); ++i) {
+    const ObjectPoint& p = fixed.block.points[i];
+    if (p.kind != PointKind::kControl) continue;
+    EXPECT_EQ(p.Xbar[0], p.reference[0]);
+    EXPECT_EQ(p.Xbar[1], p.reference[1]);
+    EXPECT_EQ(rf.point_sigma[i][0], 0.0);
+    if (first) {
+      EXPECT_EQ(p.Xbar[2], p.reference[2]);
+    } else {
+      EXPECT_NE(p.Xbar[2], p.reference[2]);  // weighted: adjusted
+      EXPECT_GT(rf.point_sigma[i][2], 0.0);
+    }
+    first = false;
+  }
+  EXPECT_GT(rf.sigma0, 0.8);
+  EXPECT_LT(rf.sigma0, 1.2);
+}
+
+// A free network whose scale comes from one measured distance (a scale
+// bar): the minimal constraints leave the scale free, the distance is an
+// observation with its residual reported, and another distance across the
+// block comes out as the truth's, not the start values' scale.
+TEST(Adjustment, FreeNetworkTakesItsScaleFromADistance) {
+  SimulatedBlock sim = SimulateFrameBlock(SmallBlock(37));
+  sim.block.param_priors.clear();
+  for (ObjectPoint& p : sim.block.points) {
+    if (p.kind == PointKind::kControl) p.kind = PointKind::kTie;
+  }
+  // The two pairs of tie points farthest apart in X and in Y.
+  int west = -1, east = -1, south = -1, north = -1;
+  for (int i = 0; i < static_cast<int>(sim.truth.points.size()); ++i) {
+    const Eigen::Vector3d& X = sim.truth.points[i].Xbar;
+    if (west < 0 || X[0] < sim.truth.points[west].Xbar[0]) west = i;
+    if (east < 0 || X[0] > sim.truth.points[east].Xbar[0]) east = i;
+    if (south < 0 || X[1] < sim.truth.points[south].Xbar[1]) south = i;
+    if (north < 0 || X[1] > sim.truth.points[north].Xbar[1]) north = i;
+  }
+  auto truth_distance = [&](int a, int b) {
+    return (sim.truth.points[a].Xbar - sim.truth.points[b].Xbar).norm();
+  };
+  sim.block.distances.push_back({west, east, truth_distance(west, east), 0.001, 1});
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+  EXPECT_NE(r.datum.find("scale from 1 distance"), std::string::npos) << r.datum;
+  ASSERT_EQ(r.distances.size(), 1u);
+  EXPECT_LT(std::abs(r.distances[0].normalized), 3.0);
+  EXPECT_NEAR(r.distances[0].v, truth_distance(west, east) - r.distances[0].adjusted, 1e-12);
+  // Across the block the other way (~1 km): points good to ~0.1 m.
+  const double across = (sim.block.points[south].Xbar - sim.block.points[north].Xbar).norm();
+  EXPECT_NEAR(across, truth_distance(south, north), 0.3);
+  EXPECT_GT(r.sigma0, 0.9);
+  EXPECT_LT(r.sigma0, 1.1);
 }
 
 }  // namespace

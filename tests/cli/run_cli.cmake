@@ -4,8 +4,8 @@
 #
 # Checks (all optional):
 #   EXPECT_EXIT        exit code: a number (default 0) or "nonzero"
-#   STDOUT_REGEX_<n>   n = 1..4: stdout must match (CMake regex; '.' matches newlines)
-#   STDERR_REGEX_<n>   n = 1..4: stderr must match
+#   STDOUT_REGEX_<n>   n = 1..8: stdout must match (CMake regex; '.' matches newlines)
+#   STDERR_REGEX_<n>   n = 1..8: stderr must match
 #   STDOUT_NOT_REGEX   stdout must not match
 #   STDERR_NOT_REGEX   stderr must not match
 #   STDERR_ONE_LINE    ON: stderr is exactly one line ending in a newline
@@ -63,7 +63,7 @@ elseif(NOT rc STREQUAL "${EXPECT_EXIT}")
   fail("exit code ${rc}, expected ${EXPECT_EXIT}")
 endif()
 
-foreach(n 1 2 3 4)
+foreach(n 1 2 3 4 5 6 7 8)
   if(DEFINED STDOUT_REGEX_${n} AND NOT out MATCHES "${STDOUT_REGEX_${n}}")
     fail("stdout does not match '${STDOUT_REGEX_${n}}'")
   endif()

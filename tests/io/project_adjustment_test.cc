@@ -238,6 +238,34 @@ TEST_F(AdjustmentInputs, ControlAndCheckPoints) {
   EXPECT_EQ(g.sigma, Eigen::Vector3d(0.01, 0.01, 0.02));
 }
 
+TEST_F(AdjustmentInputs, ControlSigmaZeroFixesThatCoordinate) {
+  tables_["control.txt"] = Edit(kControl, "G1 50 -50 5 0.01 0.01 0.02", "G1 50 -50 5 0 0 0.02");
+  const adjust::Block b = Read().block;
+  EXPECT_EQ(b.points[2].sigma, Eigen::Vector3d(0.0, 0.0, 0.02));  // X, Y fixed; Z weighted
+}
+
+TEST_F(AdjustmentInputs, DistancesTable) {
+  json_.insert(json_.rfind('}'), ", \"distances\": \"distances.txt\"\n");
+  const std::string d = "# point1 point2 distance sigma\nA B 123.25 0.001\n";
+  tables_["distances.txt"] = d;
+  const adjust::Block b = Read().block;
+  ASSERT_EQ(b.distances.size(), 1u);
+  EXPECT_EQ(b.points[b.distances[0].point1].id, "A");
+  EXPECT_EQ(b.points[b.distances[0].point2].id, "B");
+  EXPECT_EQ(b.distances[0].distance, 123.25);
+  EXPECT_EQ(b.distances[0].sigma, 0.001);
+  EXPECT_EQ(b.distances[0].line, 2);
+  EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, "A B", "A Q"), "A Q", "unknown point 'Q'"));
+  EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, "A B", "A A"), "A A", "a distance needs two points"));
+  EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, "0.001", "0"), "A B", "'sigma' must be > 0"));
+  EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, " 0.001", ""), "A B",
+                           "expected 'point1 point2 distance sigma'"));
+  EXPECT_TRUE(TableFailsAt("distances.txt", d + "B A 1 1\n", "B A", "duplicate distance B A"));
+  // C is seen once and dropped: its distance cannot be kept.
+  EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, "A B", "A C"), "A C",
+                           "point 'C' of the distance is seen in fewer than two images"));
+}
+
 TEST_F(AdjustmentInputs, GnssAndAttitudePriors) {
   const adjust::Block b = Read().block;
   ASSERT_EQ(b.param_priors.size(), 6u);
@@ -359,7 +387,7 @@ TEST_F(AdjustmentInputs, BadControlRows) {
   EXPECT_TRUE(TableFailsAt("control.txt", c + "A 1 2 3 0.1 0.1 0.1\n", "A 1 2 3",
                            "duplicate control point 'A'"));
   EXPECT_TRUE(TableFailsAt("control.txt", Edit(c, "0.01 0.01 0.02", "0.01 0.01 -1"), "G1 ",
-                           "'sigmaZ' must be > 0, got -1"));
+                           "'sigmaZ' must be >= 0 (0 fixes the coordinate), got -1"));
   EXPECT_TRUE(TableFailsAt("control.txt", Edit(c, "G1 50 -50", "G1 50 inf"), "G1 ",
                            "column 'Y': 'inf' is not finite"));
   EXPECT_TRUE(TableFailsAt("control.txt", Edit(c, "0.05 check", "0.05 chk"), "B 300",

@@ -467,5 +467,54 @@ TEST(WriteTruth, ImagesWithoutCentreAndRotationHaveNoRow) {
   EXPECT_EQ(text.find("nan"), std::string::npos) << text;
 }
 
+// The three rotation conventions (models/rotation_convention.h): the
+// shipped frame block written in each — its image table in that
+// convention's angles, the project naming it — reads back as the same
+// block and adjusts to the same solution.
+TEST(WriteProject, RotationConventionsGiveTheSameAdjustedBlock) {
+  const Project original =
+      ReadProject(std::string(UNIAT_SOURCE_DIR) + "/data/synthetic/frame-block/project.json");
+  std::vector<adjust::Block> adjusted;
+  for (models::RotationConvention c : {models::RotationConvention::kOmegaPhiKappa,
+                                       models::RotationConvention::kPhiOmegaKappa,
+                                       models::RotationConvention::kKappaPhiOmega}) {
+    SCOPED_TRACE(models::ToString(c));
+    ScopedTempDir dir;
+    WriteProject(dir.path(), original.block, "frame block", c);
+    const std::array<std::string, 3> names = models::AngleNames(c);
+    const std::string images = testing::ReadTextFile(dir.File("images.txt"));
+    EXPECT_NE(images.find("X0 Y0 Z0 " + names[0] + " " + names[1] + " " + names[2]),
+              std::string::npos) << images.substr(0, 200);
+    Project p = ReadProject(dir.File("project.json"));
+    EXPECT_EQ(p.rotation, c);
+    // The angles in the file are this convention's: rows differ from ω-φ-κ's
+    // (except for the default) but give the same rotation.
+    for (size_t j = 0; j < p.block.images.size(); ++j) {
+      const auto& q = p.block.images[j].chain.F().params;
+      const auto& q0 = original.block.images[j].chain.F().params;
+      for (int i = 3; i < 7; ++i) EXPECT_NEAR(q[i], q0[i], 1e-11);
+    }
+    adjust::AdjustOptions options = p.adjust_options;
+    options.progress = false;
+    options.num_threads = 1;
+    adjust::AdjustResult r;
+    std::string error;
+    ASSERT_TRUE(adjust::Adjust(options, &p.block, &r, &error)) << error;
+    adjusted.push_back(p.block);
+  }
+  for (size_t k = 1; k < adjusted.size(); ++k) {
+    for (size_t i = 0; i < adjusted[0].points.size(); ++i) {
+      EXPECT_LT((adjusted[k].points[i].Xbar - adjusted[0].points[i].Xbar).norm(), 1e-6)
+          << adjusted[0].points[i].id;
+    }
+    for (size_t j = 0; j < adjusted[0].images.size(); ++j) {
+      for (int i = 0; i < 7; ++i) {
+        EXPECT_NEAR(adjusted[k].images[j].chain.F().params[i],
+                    adjusted[0].images[j].chain.F().params[i], 1e-6);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uniat::io

@@ -27,7 +27,8 @@ TEST(ModelRegistry, BuiltinsArePresent) {
             (std::vector<std::string>{"circular-orbit-pushbroom", "frame", "polynomial-1",
                                       "polynomial-2", "polynomial-3", "pushbroom", "rpc",
                                       "rpc-affine"}));
-  EXPECT_EQ(r.CorrectionNames(), (std::vector<std::string>{"affine", "brown"}));
+  EXPECT_EQ(r.CorrectionNames(),
+            (std::vector<std::string>{"affine", "brown", "brown-backward"}));
   // Each makes a model of its name with the documented parameter count.
   const std::vector<std::pair<std::string, int>> transforms = {
       {"identity", 0},       {"helmert", 7},   {"curvature-refraction", 4},
@@ -55,7 +56,8 @@ TEST(ModelRegistry, BuiltinsArePresent) {
   ASSERT_NE(F, nullptr);
   EXPECT_EQ(F->name(), "frame");
   EXPECT_EQ(F->num_params(), 10);
-  const std::vector<std::pair<std::string, int>> corrections = {{"affine", 6}, {"brown", 7}};
+  const std::vector<std::pair<std::string, int>> corrections = {
+      {"affine", 6}, {"brown", 7}, {"brown-backward", 9}};
   for (const auto& [name, n] : corrections) {
     const auto G = r.MakeCorrection(name);
     ASSERT_NE(G, nullptr) << name;

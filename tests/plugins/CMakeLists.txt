@@ -35,7 +35,7 @@ target_compile_definitions(models_plugin_test PRIVATE
 # --- the fisheye block (data/synthetic/fisheye-block)
 set(UNIAT_FISHEYE_BLOCK "${PROJECT_SOURCE_DIR}/data/synthetic/fisheye-block")
 add_executable(make_fisheye_block make_fisheye_block.cc)
-target_link_libraries(make_fisheye_block PRIVATE uniat_io)
+target_link_libraries(make_fisheye_block PRIVATE uniat_io uniat_sim)
 set_target_properties(make_fisheye_block PROPERTIES ENABLE_EXPORTS ON)
 add_dependencies(make_fisheye_block uniat_fisheye)
 add_test(NAME plugins.fisheye_block_regenerates
@@ -49,7 +49,7 @@ set_tests_properties(plugins.fisheye_block_regenerates PROPERTIES TIMEOUT 120)
 add_executable(plugins_fisheye_block_test fisheye_block_test.cc)
 set_target_properties(plugins_fisheye_block_test PROPERTIES OUTPUT_NAME fisheye_block_test
   ENABLE_EXPORTS ON)
-target_link_libraries(plugins_fisheye_block_test PRIVATE GTest::gtest_main uniat_io
+target_link_libraries(plugins_fisheye_block_test PRIVATE GTest::gtest_main uniat_io uniat_sim
   nlohmann_json::nlohmann_json)
 add_dependencies(plugins_fisheye_block_test uniat_fisheye)
 target_compile_definitions(plugins_fisheye_block_test PRIVATE
