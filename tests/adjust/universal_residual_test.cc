@@ -50,7 +50,14 @@ std::vector<double> Frame101() {
   return p;
 }
 
-enum class Kind { kIdentity, kIdentityBrown, kCurvRef, kCurvRefBrown, kVertical };
+// ...BrownBackward: the backward lens model (an observation-side G): the
+// residual is formed in corrected coordinates.
+enum class Kind {
+  kIdentity, kIdentityBrown, kCurvRef, kCurvRefBrown, kVertical,
+  kIdentityBrownBackward, kCurvRefBrownBackward
+};
+
+bool Backward(Kind k) { return k == Kind::kIdentityBrownBackward || k == Kind::kCurvRefBrownBackward; }
 
 // A one-image block over the demo's points with the chain `kind`.
 Block MakeBlock(Kind kind) {
@@ -63,7 +70,8 @@ Block MakeBlock(Kind kind) {
   if (kind == Kind::kVertical) {
     F.params = {500000.0, 5400000.0, 1500.0, 1, 0, 0, 0, 16666.6667, 0.0, 0.0};
   }
-  if (kind == Kind::kIdentity || kind == Kind::kIdentityBrown || kind == Kind::kVertical) {
+  if (kind == Kind::kIdentity || kind == Kind::kIdentityBrown || kind == Kind::kVertical ||
+      kind == Kind::kIdentityBrownBackward) {
     models::Stage<models::ObjectTransform> s;
     s.model = registry.MakeTransform("identity");
     U.push_back(s);
@@ -77,6 +85,12 @@ Block MakeBlock(Kind kind) {
     models::Stage<models::ImageCorrection> s;
     s.model = registry.MakeCorrection("brown");
     s.params = {12.5, -8.0, -3e-11, 1.5e-19, 0.0, 2e-8, -1e-8};
+    G.push_back(s);
+  }
+  if (Backward(kind)) {
+    models::Stage<models::ImageCorrection> s;
+    s.model = registry.MakeCorrection("brown-backward");
+    s.params = {12.5, -8.0, 3e-11, -1.5e-19, 0.0, -2e-8, 1e-8, 2e-4, 1e-5};
     G.push_back(s);
   }
   Block b;
@@ -268,15 +282,18 @@ TEST_P(Residuals, BlockLayoutFollowsTheChain) {
   Block b = MakeBlock(GetParam());
   models::ImageChain& chain = b.images[0].chain;
   std::vector<int> expected;
-  if (GetParam() == Kind::kCurvRef || GetParam() == Kind::kCurvRefBrown) expected.push_back(4);
+  const bool curvref = GetParam() == Kind::kCurvRef || GetParam() == Kind::kCurvRefBrown ||
+                       GetParam() == Kind::kCurvRefBrownBackward;
+  if (curvref) expected.push_back(4);
   expected.push_back(10);  // frame
   if (GetParam() == Kind::kIdentityBrown || GetParam() == Kind::kCurvRefBrown) {
     expected.push_back(7);  // brown
   }
+  if (Backward(GetParam())) expected.push_back(9);  // brown-backward
   EXPECT_EQ(ChainParameterBlockSizes(chain), expected);
   const std::vector<double*> blocks = ChainParameterBlocks(&chain);
   ASSERT_EQ(blocks.size(), expected.size());
-  const bool has_U_block = GetParam() == Kind::kCurvRef || GetParam() == Kind::kCurvRefBrown;
+  const bool has_U_block = curvref;
   // The blocks ARE the chain's vectors (so Ceres' values reach the chain).
   EXPECT_EQ(blocks[has_U_block ? 1 : 0], chain.mutable_F_params().data());
   if (has_U_block) {
@@ -378,8 +395,18 @@ TEST_P(Residuals, UniversalAndRigorousAgreeWithinTheTableTolerance) {
       EXPECT_LE((eu.r - er.r).norm(), tolerance) << "at " << X.transpose();
       Eigen::Vector2d xpk;
       ASSERT_TRUE(chain.Project(X, &xpk));
-      // Value and derivative paths of the rigorous residual: rounding only.
-      EXPECT_LT((er.r - (obs - xpk)).norm(), 1e-9);
+      // Value and derivative paths of the rigorous residual: rounding only;
+      // in corrected coordinates under a backward lens model (block.h
+      // ObservationResiduals), where observed space differs.
+      Eigen::Vector2d v, v_observed;
+      ASSERT_TRUE(ObservationResiduals(chain, X, obs, &v, &v_observed));
+      EXPECT_LT((er.r - v).norm(), 1e-9);
+      EXPECT_LT((v_observed - (obs - xpk)).norm(), 1e-12);
+      if (!Backward(GetParam())) {
+        EXPECT_EQ(v, v_observed);
+      } else {
+        EXPECT_GT((v - v_observed).norm(), 1e-3);  // B's Jacobian is not the identity
+      }
     }
   }
 }
@@ -535,7 +562,8 @@ TEST(UniversalResidual, PushbroomTableMatchesTheRigorousResidual) {
 
 INSTANTIATE_TEST_SUITE_P(Chains, Residuals,
                          ::testing::Values(Kind::kIdentityBrown, Kind::kCurvRef,
-                                           Kind::kCurvRefBrown),
+                                           Kind::kCurvRefBrown, Kind::kIdentityBrownBackward,
+                                           Kind::kCurvRefBrownBackward),
                          [](const ::testing::TestParamInfo<Kind>& info) {
                            switch (info.param) {
                              case Kind::kIdentityBrown:
@@ -544,6 +572,10 @@ INSTANTIATE_TEST_SUITE_P(Chains, Residuals,
                                return std::string("FrameCurvatureRefraction");
                              case Kind::kCurvRefBrown:
                                return std::string("FrameCurvatureRefractionBrown");
+                             case Kind::kIdentityBrownBackward:
+                               return std::string("FrameIdentityBrownBackward");
+                             case Kind::kCurvRefBrownBackward:
+                               return std::string("FrameCurvatureRefractionBrownBackward");
                              default:
                                return std::string("Other");
                            }

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "models/corrections/affine_correction.h"
+#include "models/corrections/brown_backward_correction.h"
 #include "models/corrections/brown_correction.h"
 #include "models/chain_vectors.h"
 #include "models/transforms/curvature_refraction_transform.h"
@@ -669,6 +670,35 @@ TEST(ImageChain, ImplicitScanTimeThroughAMapProjection) {
   ASSERT_TRUE(frame.EvaluateIdeal(Eigen::Vector3d(1.0, 2.0, -100.0), Order::kSecond, &fd));
   EXPECT_FALSE(fd.has_tau);
   EXPECT_FALSE(frame.EvaluateIdealAtTau(Eigen::Vector3d(1.0, 2.0, -100.0), 0.0, &fd));
+}
+
+// The residual space: forward corrections first, then observation-side
+// ones; B(x'_k,obs) minus the forward prediction is x'_k,obs minus the
+// whole chain's projection mapped through B (zero at the projection itself).
+TEST(ImageChain, ObservationSideCorrectionsComeLastAndDefineTheResidualSpace) {
+  std::string error;
+  const auto frame = std::make_shared<FrameModel>();
+  const std::vector<double> fp = FrameParams({0, 0, 0});
+  std::shared_ptr<const ImageCorrection> B = MakeBrownBackwardCorrection();
+  const std::vector<double> bp = {0.01, -0.02, 1e-4, 0, 0, 1e-5, -1e-5, 2e-4, 0};
+  const std::vector<double> affine = {0.1, 1.0, 0.0, -0.2, 0.0, 1.0};
+  std::shared_ptr<const ImageCorrection> A = std::make_shared<AffineCorrection>();
+  EXPECT_FALSE(ImageChain({}, {frame, fp}, {{B, bp}, {A, affine}}).Check(&error));
+  EXPECT_NE(error.find("corrects the ideal point but follows 'brown-backward'"), std::string::npos)
+      << error;
+  const ImageChain chain({}, {frame, fp}, {{A, affine}, {B, bp}});
+  ASSERT_TRUE(chain.Check(&error)) << error;
+  EXPECT_TRUE(chain.corrects_observation());
+  const Eigen::Vector3d X(12.0, -7.0, 40.0);
+  Eigen::Vector2d xpk, xp, predicted, corrected;
+  ASSERT_TRUE(chain.Project(X, &xpk));  // A then B⁻¹ (Newton)
+  ASSERT_TRUE(chain.ProjectIdeal(X, &xp));
+  ASSERT_TRUE(chain.CorrectToResidualSpace(xp, &predicted));
+  ChainParamJacobian<2> B_p;
+  ASSERT_TRUE(chain.ObservationToResidualSpace(xpk, &corrected, &B_p));
+  EXPECT_LT((corrected - predicted).norm(), 1e-10);
+  EXPECT_EQ(B_p.cols(), 6 + 9);
+  EXPECT_EQ(B_p.leftCols(6).norm(), 0.0);  // the affine's columns: not B's
 }
 
 }  // namespace
