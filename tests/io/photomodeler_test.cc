@@ -7,6 +7,7 @@
 
 #include "io/photomodeler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -280,6 +281,39 @@ TEST(PhotoModelerDbat, CamcalModel3BackwardBrownWithAspect) {
   EXPECT_TRUE(Printed(CameraParam(r, "p1"), -6.12803e-05, 6, 2.0));
   EXPECT_TRUE(Printed(CameraParam(r, "p2"), -4.41172e-05, 6, 2.0));
   EXPECT_TRUE(Printed(CameraParam(r, "aspect"), 0.000389598, 6, 2.0));
+}
+
+// camcal-dbatreport-model2.txt: backward Brown without the aspect (DBAT
+// takes the y pixel size for both axes and fixes the aspect at 0), 8 IO,
+// σ0 1.68901 (0.168901 px), redundancy 3726; P1 within 1 unit.
+TEST(PhotoModelerDbat, CamcalModel2BackwardBrown) {
+  const std::string path = Dbat("dbat/pmexports/camcal-pmexport.txt");
+  SKIP_IF_ABSENT(path);
+  PhotoModelerOptions o;
+  o.control_file = Dbat("dbat/ref/camcal-fixed.txt");
+  o.interior = PhotoModelerOptions::Interior::kAll;
+  Project p = ReadPhotoModeler(path, o);
+  auto& free = p.block.cameras[0].freedom.free;
+  free.erase(std::find(free.begin(), free.end(), "aspect"));
+  for (adjust::Image& image : p.block.images) {
+    const int a = image.chain.G()[0].model->ParamIndex("aspect");
+    image.chain.mutable_G_params(0)[a] = 0.0;
+  }
+  adjust::AdjustOptions options = p.adjust_options;
+  options.progress = false;
+  adjust::AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(adjust::Adjust(options, &p.block, &r, &error)) << error;
+  EXPECT_EQ(r.redundancy, 3726);
+  EXPECT_TRUE(Printed(r.sigma0 * 0.1, 0.168901, 6));
+  EXPECT_TRUE(Printed(CameraParam(r, "c"), 7.4574, 5));
+  EXPECT_TRUE(Printed(CameraParam(r, "xp_H"), 3.61589, 6));
+  EXPECT_TRUE(Printed(-CameraParam(r, "yp_H"), 2.60842, 6));
+  EXPECT_TRUE(Printed(CameraParam(r, "k1"), 0.00457215, 6));
+  EXPECT_TRUE(Printed(CameraParam(r, "k2"), -4.26222e-05, 6));
+  EXPECT_TRUE(Printed(CameraParam(r, "k3"), -2.16112e-06, 6));
+  EXPECT_TRUE(Printed(CameraParam(r, "p1"), -6.56706e-05, 6, 1.0));
+  EXPECT_TRUE(Printed(CameraParam(r, "p2"), -2.96421e-05, 6));
 }
 
 // camcal-dbatreport-model-1.txt: the forward (computer-vision) model, 8 IO,

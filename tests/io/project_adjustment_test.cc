@@ -20,6 +20,7 @@
 
 #include "adjust/adjustment.h"
 #include "io/project.h"
+#include "models/rotation_convention.h"
 #include "io/report.h"
 #include "io/rpc_file.h"
 #include "io/read_error.h"
@@ -264,6 +265,26 @@ TEST_F(AdjustmentInputs, DistancesTable) {
   // C is seen once and dropped: its distance cannot be kept.
   EXPECT_TRUE(TableFailsAt("distances.txt", Edit(d, "A B", "A C"), "A C",
                            "point 'C' of the distance is seen in fewer than two images"));
+}
+
+// "rotation": the attitude table's three values and an inline image's
+// named angles in the project's convention (kappa-phi-omega: R = R_κ R_φ R_ω).
+TEST_F(AdjustmentInputs, RotationConventionOfImagesAndAttitude) {
+  json_ = Edit(json_, R"("angle_unit": "deg",)", R"("angle_unit": "deg", "rotation": "kappa-phi-omega",)");
+  json_ = Edit(json_, R"("X0": 400, "Y0": 0, "Z0": 1000, "omega": 0, "phi": 0, "kappa": 0)",
+               R"("X0": 400, "Y0": 0, "Z0": 1000, "omega": 1.5, "phi": -2, "kappa": 30)");
+  const adjust::Block b = Read().block;
+  const double a[3] = {30 * M_PI / 180, -2 * M_PI / 180, 1.5 * M_PI / 180};  // κ φ ω
+  double q[4];
+  models::QuaternionFromAngles(models::RotationConvention::kKappaPhiOmega, a, q);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.images[1].chain.F().params[3 + i], q[i], 1e-15);
+  // attitude.txt "2 0.5 -0.25 90": κ = 0.5, φ = −0.25, ω = 90 (deg).
+  ASSERT_EQ(b.attitude_priors.size(), 1u);
+  const double t[3] = {0.5 * M_PI / 180, -0.25 * M_PI / 180, 90 * M_PI / 180};
+  models::QuaternionFromAngles(models::RotationConvention::kKappaPhiOmega, t, q);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.attitude_priors[0].q[i], q[i], 1e-15);
+  EXPECT_TRUE(JsonFailsAt(Edit(kJson, R"("angle_unit": "deg",)", R"("angle_unit": "deg", "rotation": "opk",)"),
+                          R"("rotation": "opk")", "\"rotation\" must be omega-phi-kappa, phi-omega-kappa or kappa-phi-omega"));
 }
 
 TEST_F(AdjustmentInputs, GnssAndAttitudePriors) {
