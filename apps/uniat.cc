@@ -77,6 +77,9 @@ DEFINE_string(interior, "export",
               "photomodeler input: free interior orientation: export (sigma > 0 free, priors), "
               "all (self-calibration) or fixed.");
 DEFINE_string(output_format, "project", "convert: project, bal, colmap or colmap-binary.");
+DEFINE_string(fit_lens_model, "",
+              "convert: replace each camera's lens correction by this one (brown, brown-backward), "
+              "fitted by least squares over the format; prints the fit's RMS.");
 
 namespace {
 
@@ -393,9 +396,20 @@ int RunConvert(const std::string& input) {
     return Fail("convert: --output_format must be project, bal, colmap or colmap-binary");
   }
   CheckSingleOutput(FLAGS_out, {input});  // before the reader's warnings
-  const uniat::io::Project project = ReadInput(input);
+  uniat::io::Project project = ReadInput(input);
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
   const std::vector<std::string> inputs = InputsOf(input, project);
+  if (!FLAGS_fit_lens_model.empty()) {
+    std::shared_ptr<const uniat::models::ImageCorrection> target =
+        uniat::models::DefaultRegistry().MakeCorrection(FLAGS_fit_lens_model);
+    if (!target) return Fail("convert: --fit_lens_model: no image correction '" + FLAGS_fit_lens_model + "'");
+    std::vector<std::string> fits;
+    std::string error;
+    if (!uniat::adjust::RefitLensModels(&project.block, target, &fits, &error)) {
+      return Fail("convert: " + error);
+    }
+    for (const std::string& f : fits) std::cout << f << "\n";
+  }
   if (FLAGS_output_format == "bal") {
     CheckSingleOutput(FLAGS_out, inputs);
     uniat::io::WriteBal(FLAGS_out, project.block);

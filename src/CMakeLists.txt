@@ -22,6 +22,7 @@ add_library(uniat_models
   models/corrections/brown_correction.cc
   models/corrections/brown_backward_correction.cc
   models/corrections/observation_correction.cc
+  models/corrections/lens_fit.cc
   models/taking/rpc_model.cc
   models/registry.cc
   models/plugin.cc

@@ -37,7 +37,7 @@ foreach(path rotation_test rotation_convention_test
              transforms/curvature_refraction_transform_test transforms/map_projection_transform_test
              transforms/two_media_transform_test transforms/cylinder_transform_test
              corrections/affine_correction_test corrections/brown_correction_test
-             corrections/brown_backward_correction_test
+             corrections/brown_backward_correction_test corrections/lens_fit_test
              generated_model_test registry_test)
   uniat_add_test(models ${path} uniat_universal)
 endforeach()
@@ -411,6 +411,16 @@ uniat_cli_files_test(adjust_colmap_binary
          "STDOUT_REGEX_1=uniat adjust: 4 images, 6 points"
   ARGS adjust "${CMAKE_CURRENT_SOURCE_DIR}/data/colmap/model_bin" --input_format=colmap-binary
        "--out=${UNIAT_CLI_OUT}/adjust_colmap_binary")
+
+# A lens model fitted to another: forward Brown of the frame block as
+# backward Brown, the fit's RMS printed.
+uniat_cli_files_test(convert_fit_lens_model
+  CHECKS EXPECT_EXIT=0 STDERR_EMPTY=ON "REMOVE_DIR=${UNIAT_CLI_OUT}/fit_lens_model"
+         "STDOUT_REGEX_1=^camera cam: brown -> brown-backward, fit RMS 0\\.000[0-9]+ max 0\\.00[0-9]+ px\n"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/fit_lens_model/project.json"
+         "FILE_REGEX=\"model\": \"brown-backward\""
+  ARGS convert "${PROJECT_SOURCE_DIR}/data/synthetic/frame-block/project.json"
+       --fit_lens_model=brown-backward "--out=${UNIAT_CLI_OUT}/fit_lens_model")
 
 # Bad flags: exit 1, one line, the output folder untouched.
 uniat_cli_files_test(adjust_without_out

@@ -1,5 +1,9 @@
 #include "adjust/block.h"
 
+#include <sstream>
+
+#include "models/corrections/lens_fit.h"
+
 #include <cmath>
 #include <limits>
 
@@ -202,6 +206,67 @@ bool ObservationResiduals(const models::ImageChain& chain, const Eigen::Vector3d
     return false;
   }
   *v = corrected - predicted;
+  return true;
+}
+
+namespace {
+
+// The index of the lens stage (a G with "k1") of a chain, or -1.
+int LensStage(const models::ImageChain& chain) {
+  for (size_t g = 0; g < chain.G().size(); ++g) {
+    if (chain.G()[g].model->ParamIndex("k1") >= 0) return static_cast<int>(g);
+  }
+  return -1;
+}
+
+}  // namespace
+
+bool RefitLensModels(Block* block, std::shared_ptr<const models::ImageCorrection> target,
+                     std::vector<std::string>* report, std::string* error) {
+  for (size_t c = 0; c < block->cameras.size(); ++c) {
+    const Camera& camera = block->cameras[c];
+    int first = -1;
+    for (size_t j = 0; j < block->images.size() && first < 0; ++j) {
+      if (block->images[j].camera == static_cast<int>(c)) first = static_cast<int>(j);
+    }
+    if (first < 0) continue;
+    const models::ImageChain& chain = block->images[first].chain;
+    const int g = LensStage(chain);
+    if (g < 0 || !camera.has_extent) {
+      *error = "camera " + camera.id + (g < 0 ? ": no lens correction (a G with k1) to refit"
+                                              : ": no extent to fit the lens model over");
+      return false;
+    }
+    const models::Stage<models::ImageCorrection> source = chain.G()[g];  // a copy: replaced below
+    std::vector<double> start = target->DefaultParams();
+    std::vector<int> free;
+    const double sign =
+        source.model->corrects_observation() == target->corrects_observation() ? 1.0 : -1.0;
+    for (int q = 0; q < target->num_params(); ++q) {
+      const std::string& name = target->params_info()[q].name;
+      const int s = source.model->ParamIndex(name);
+      const bool centre = name == "xp_H" || name == "yp_H";
+      if (s >= 0) start[q] = (centre ? 1.0 : sign) * source.params[s];
+      if (!centre) free.push_back(q);
+    }
+    const models::LensFit fit =
+        models::FitCorrection(*source.model, source.params, *target, start, free, camera.extent);
+    if (!fit.ok) {
+      *error = "camera " + camera.id + ": fitting " + target->name() + " to " +
+               source.model->name() + " failed";
+      return false;
+    }
+    for (Image& image : block->images) {
+      if (image.camera != static_cast<int>(c) || LensStage(image.chain) != g) continue;
+      std::vector<models::Stage<models::ImageCorrection>> G = image.chain.G();
+      G[g] = {target, fit.params};
+      image.chain = models::ImageChain(image.chain.U(), image.chain.F(), G);
+    }
+    std::ostringstream line;
+    line << "camera " << camera.id << ": " << source.model->name() << " -> " << target->name()
+         << ", fit RMS " << fit.rms << " max " << fit.max << " " << camera.unit;
+    report->push_back(line.str());
+  }
   return true;
 }
 

@@ -5,6 +5,7 @@
 #ifndef UNIAT_ADJUST_BLOCK_H_
 #define UNIAT_ADJUST_BLOCK_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,17 @@ std::string EvaluationKind(const Block& block, int j, bool u_fixed);
 bool ObservationResiduals(const models::ImageChain& chain, const Eigen::Vector3d& Xbar,
                           const Eigen::Vector2d& xp_obs, Eigen::Vector2d* v,
                           Eigen::Vector2d* v_observed);
+
+// Replaces each camera's lens correction (its images' G stage with a
+// parameter "k1") by `target`, fitted over the camera's extent
+// (models/corrections/lens_fit.h): the distortion centre (xp_H, yp_H) is
+// kept, every other target parameter fitted, starting from the source's
+// values of the same names (negated where one model is forward and the
+// other backward). One line per camera in *report ("camera c: brown ->
+// brown-backward, fit RMS … max … unit"). False with *error for a camera
+// without extent or lens correction, or a failed fit.
+bool RefitLensModels(Block* block, std::shared_ptr<const models::ImageCorrection> target,
+                     std::vector<std::string>* report, std::string* error);
 
 // The default table tolerance of a unit: 0.001 px, 1e-4 mm (0.1 µm), 0.1 µm.
 double DefaultTolerance(const std::string& unit);
