@@ -1,5 +1,6 @@
 #include "adjust/block.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "models/corrections/lens_fit.h"
@@ -261,6 +262,20 @@ bool RefitLensModels(Block* block, std::shared_ptr<const models::ImageCorrection
       std::vector<models::Stage<models::ImageCorrection>> G = image.chain.G();
       G[g] = {target, fit.params};
       image.chain = models::ImageChain(image.chain.U(), image.chain.F(), G);
+    }
+    // Free/fixed names the new chain no longer has (a backward model's
+    // aspect) are dropped from the camera's lists.
+    const models::ImageChain& now = block->images[first].chain;
+    auto known = [&](const std::string& name) {
+      if (now.F().model->ParamIndex(name) >= 0) return true;
+      for (const auto& stage : now.G()) {
+        if (stage.model->ParamIndex(name) >= 0) return true;
+      }
+      return name == "rotation";
+    };
+    for (std::vector<std::string>* list : {&block->cameras[c].freedom.free, &block->cameras[c].freedom.fixed}) {
+      list->erase(std::remove_if(list->begin(), list->end(), [&](const std::string& n) { return !known(n); }),
+                  list->end());
     }
     std::ostringstream line;
     line << "camera " << camera.id << ": " << source.model->name() << " -> " << target->name()
