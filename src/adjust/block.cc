@@ -1,5 +1,10 @@
 #include "adjust/block.h"
 
+#include <algorithm>
+#include <sstream>
+
+#include "models/corrections/lens_fit.h"
+
 #include <cmath>
 #include <limits>
 
@@ -184,6 +189,100 @@ bool ImageProjector::Project(const Eigen::Vector3d& Xbar, Eigen::Vector2d* xpk) 
   if (table_.direct()) return chain_->Project(Xbar, xpk);
   Eigen::Vector2d xp;
   return table_.ProjectIdeal(Xbar, &xp) && chain_->Correct(xp, xpk);
+}
+
+bool ObservationResiduals(const models::ImageChain& chain, const Eigen::Vector3d& Xbar,
+                          const Eigen::Vector2d& xp_obs, Eigen::Vector2d* v,
+                          Eigen::Vector2d* v_observed) {
+  Eigen::Vector2d xpk;
+  if (!chain.Project(Xbar, &xpk)) return false;
+  *v_observed = xp_obs - xpk;
+  if (!chain.corrects_observation()) {
+    *v = *v_observed;
+    return true;
+  }
+  Eigen::Vector2d xp, predicted, corrected;
+  if (!chain.ProjectIdeal(Xbar, &xp) || !chain.CorrectToResidualSpace(xp, &predicted) ||
+      !chain.ObservationToResidualSpace(xp_obs, &corrected, nullptr)) {
+    return false;
+  }
+  *v = corrected - predicted;
+  return true;
+}
+
+namespace {
+
+// The index of the lens stage (a G with "k1") of a chain, or -1.
+int LensStage(const models::ImageChain& chain) {
+  for (size_t g = 0; g < chain.G().size(); ++g) {
+    if (chain.G()[g].model->ParamIndex("k1") >= 0) return static_cast<int>(g);
+  }
+  return -1;
+}
+
+}  // namespace
+
+bool RefitLensModels(Block* block, std::shared_ptr<const models::ImageCorrection> target,
+                     std::vector<std::string>* report, std::string* error) {
+  for (size_t c = 0; c < block->cameras.size(); ++c) {
+    const Camera& camera = block->cameras[c];
+    int first = -1;
+    for (size_t j = 0; j < block->images.size() && first < 0; ++j) {
+      if (block->images[j].camera == static_cast<int>(c)) first = static_cast<int>(j);
+    }
+    if (first < 0) continue;
+    const models::ImageChain& chain = block->images[first].chain;
+    const int g = LensStage(chain);
+    if (g < 0 || !camera.has_extent) {
+      *error = "camera " + camera.id + (g < 0 ? ": no lens correction (a G with k1) to refit"
+                                              : ": no extent to fit the lens model over");
+      return false;
+    }
+    const models::Stage<models::ImageCorrection> source = chain.G()[g];  // a copy: replaced below
+    std::vector<double> start = target->DefaultParams();
+    std::vector<int> free;
+    const double sign =
+        source.model->corrects_observation() == target->corrects_observation() ? 1.0 : -1.0;
+    for (int q = 0; q < target->num_params(); ++q) {
+      const std::string& name = target->params_info()[q].name;
+      const int s = source.model->ParamIndex(name);
+      const bool centre = name == "xp_H" || name == "yp_H";
+      if (s >= 0) start[q] = (centre ? 1.0 : sign) * source.params[s];
+      if (!centre) free.push_back(q);
+    }
+    const models::LensFit fit =
+        models::FitCorrection(*source.model, source.params, *target, start, free, camera.extent);
+    if (!fit.ok) {
+      *error = "camera " + camera.id + ": fitting " + target->name() + " to " +
+               source.model->name() + " failed";
+      return false;
+    }
+    for (Image& image : block->images) {
+      if (image.camera != static_cast<int>(c) || LensStage(image.chain) != g) continue;
+      std::vector<models::Stage<models::ImageCorrection>> G = image.chain.G();
+      G[g] = {target, fit.params};
+      image.chain = models::ImageChain(image.chain.U(), image.chain.F(), G);
+    }
+    // Free/fixed names the new chain no longer has (a backward model's
+    // aspect) are dropped from the camera's lists.
+    const models::ImageChain& now = block->images[first].chain;
+    auto known = [&](const std::string& name) {
+      if (now.F().model->ParamIndex(name) >= 0) return true;
+      for (const auto& stage : now.G()) {
+        if (stage.model->ParamIndex(name) >= 0) return true;
+      }
+      return name == "rotation";
+    };
+    for (std::vector<std::string>* list : {&block->cameras[c].freedom.free, &block->cameras[c].freedom.fixed}) {
+      list->erase(std::remove_if(list->begin(), list->end(), [&](const std::string& n) { return !known(n); }),
+                  list->end());
+    }
+    std::ostringstream line;
+    line << "camera " << camera.id << ": " << source.model->name() << " -> " << target->name()
+         << ", fit RMS " << fit.rms << " max " << fit.max << " " << camera.unit;
+    report->push_back(line.str());
+  }
+  return true;
 }
 
 }  // namespace uniat::adjust

@@ -44,7 +44,9 @@ namespace uniat::models {
 // 2: TakingModel::EvaluateAtTau and TakingDerivatives' τ fields (implicit variables).
 // 3: TakingModel::has_validity_domain, InValidityDomain and bias_params (reports ask
 //    the model, not its class).
-inline constexpr int kPluginInterfaceVersion = 3;
+// 4: ImageCorrection::corrects_observation and EvaluateObservation (backward
+//    lens models such as brown-backward).
+inline constexpr int kPluginInterfaceVersion = 4;
 
 // The exported names.
 inline constexpr const char* kPluginVersionSymbol = "uniat_plugin_interface_version";

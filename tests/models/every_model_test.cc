@@ -143,6 +143,10 @@ const std::map<std::string, Example>& CorrectionExamples() {
        {{{"xp_H", 0.1}, {"yp_H", -0.2}, {"k1", 1e-3}, {"k2", -1e-5}, {"k3", 1e-7}, {"p1", 1e-4},
          {"p2", -2e-4}},
         {3.0, -4.0, 0.0}}},
+      {"brown-backward",
+       {{{"k1", 1e-3}, {"k2", -1e-5}, {"k3", 1e-7}, {"p1", 1e-4}, {"p2", -2e-4}, {"aspect", 2e-4},
+         {"skew", -1e-4}},
+        {3.0, -4.0, 0.0}}},
   };
   return examples;
 }

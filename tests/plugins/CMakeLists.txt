@@ -49,7 +49,7 @@ set_tests_properties(plugins.fisheye_block_regenerates PROPERTIES TIMEOUT 120)
 add_executable(plugins_fisheye_block_test fisheye_block_test.cc)
 set_target_properties(plugins_fisheye_block_test PROPERTIES OUTPUT_NAME fisheye_block_test
   ENABLE_EXPORTS ON)
-target_link_libraries(plugins_fisheye_block_test PRIVATE GTest::gtest_main uniat_io
+target_link_libraries(plugins_fisheye_block_test PRIVATE GTest::gtest_main uniat_io uniat_sim
   nlohmann_json::nlohmann_json)
 add_dependencies(plugins_fisheye_block_test uniat_fisheye)
 target_compile_definitions(plugins_fisheye_block_test PRIVATE
