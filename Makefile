@@ -44,7 +44,7 @@ fuzz-build: deps
 	fi
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 
-# Every target for FUZZ_SECONDS (default 10 min each; 12 targets).
+# Every target for FUZZ_SECONDS (default 10 min each; 14 targets).
 fuzz: fuzz-build
 	scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
