@@ -66,6 +66,8 @@ bench: build bench-deps
 	  --benchmark_out_format=json
 	$(BUILD)/bench/sensor_benchmark --benchmark_out=$(BUILD)/bench/sensor.json \
 	  --benchmark_out_format=json
+	$(BUILD)/bench/precision_benchmark --benchmark_out=$(BUILD)/bench/precision.json \
+	  --benchmark_out_format=json
 	UNIAT=$(UNIAT) BUILD=$(BUILD) scripts/bench-bal.sh
 
 # The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer

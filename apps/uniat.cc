@@ -7,6 +7,7 @@
 //   uniat simulate frame-block|utm-block|two-media|cylinder|pushbroom-pair|rpc-pair --out=DIR [--seed=N]
 //   uniat segments PROJECT [--image=ID] [--evaluation=...] [--json=FILE]
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <stdexcept>
@@ -59,8 +60,21 @@ DEFINE_int32(num_threads, 0, "adjust: threads (0: all cores).");
 DEFINE_string(robustify, "none", "adjust: robust loss none, huber or cauchy.");
 DEFINE_double(robust_scale, 3.0, "adjust: robust loss scale in units of sigma.");
 DEFINE_double(flag_threshold, 3.0, "adjust: flag observations with |v/sigma| above this.");
-DEFINE_bool(covariance, true, "adjust: compute standard deviations (ceres::Covariance).");
+DEFINE_bool(covariance, true,
+            "adjust: compute the precision (sigma of every unknown, from the normal equations with "
+            "the points eliminated) and the reliability (redundancy numbers, normalized residuals, "
+            "MDB).");
+DEFINE_string(snooping, "flag",
+              "adjust: data snooping: flag (report observations whose |w| exceeds the critical "
+              "value of alpha0) or iterate (remove the largest, re-adjust, repeat).");
 DEFINE_int32(seed, 1, "simulate: random seed.");
+DEFINE_int32(strips, 3, "simulate frame-block: flight strips.");
+DEFINE_int32(images_per_strip, 8, "simulate frame-block: images per strip.");
+DEFINE_double(forward_overlap, 0.6, "simulate frame-block: forward overlap in (0, 0.95].");
+DEFINE_double(side_overlap, 0.3, "simulate frame-block: side overlap in [0, 0.95].");
+DEFINE_int32(points_per_image, 0,
+             "simulate frame-block: tie points per image (about; 0: the simulator's 600 over the "
+             "block); tie points = points_per_image * images * (1 - forward) * (1 - side).");
 DEFINE_string(evaluation, "",
               "adjust, segments: table, direct or auto per image (default: the project's, auto).");
 DEFINE_string(input_format, "project", "adjust, convert: project, bal or colmap (a text model folder).");
@@ -383,7 +397,10 @@ int RunAdjust(const std::string& project_path) {
   if (std::string error; !uniat::io::CheckOutputPath(FLAGS_out, {project_path}, &error)) {
     return Fail("adjust: " + error);
   }
+  const auto read_start = std::chrono::steady_clock::now();
   uniat::io::Project project = ReadInput(project_path);
+  const double read_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   for (const std::string& w : project.warnings) std::cerr << "uniat: warning: " << w << "\n";
   uniat::adjust::AdjustOptions options = project.adjust_options;
   if (IsSet("residual") && !uniat::adjust::ParseResidualKind(FLAGS_residual, &options.residual)) {
@@ -399,6 +416,10 @@ int RunAdjust(const std::string& project_path) {
   if (IsSet("robust_scale")) options.loss_scale = FLAGS_robust_scale;
   if (IsSet("flag_threshold")) options.flag_threshold = FLAGS_flag_threshold;
   if (IsSet("covariance")) options.compute_covariance = FLAGS_covariance;
+  if (FLAGS_snooping != "flag" && FLAGS_snooping != "iterate") {
+    return Fail("adjust: --snooping must be flag or iterate");
+  }
+  options.snooping_iterate = FLAGS_snooping == "iterate";
   std::string error;
   if (!ApplyEvaluationFlag(&project.block, &error)) return Fail("adjust: " + error);
   if (!options.Check(&error)) return Fail("adjust: " + error);
@@ -413,10 +434,10 @@ int RunAdjust(const std::string& project_path) {
             << " observations; " << uniat::adjust::ToString(options.residual) << " residual"
             << std::endl;
   uniat::adjust::AdjustResult result;
-  if (!uniat::adjust::Adjust(options, &project.block, &result, &error)) return Fail(error);
+  if (!uniat::adjust::AdjustWithSnooping(options, &project.block, &result, &error)) return Fail(error);
   for (const std::string& w : result.warnings) std::cerr << "uniat: warning: " << w << "\n";
   const std::vector<std::string> written =
-      uniat::io::WriteAdjustmentOutputs(output.staging(), project, options, result);
+      uniat::io::WriteAdjustmentOutputs(output.staging(), project, options, result, read_seconds);
   if (!output.Commit(&error)) return Fail("adjust: " + error);
   std::cout << "\n" << result.summary.BriefReport() << "\n"
             << "sigma0 " << std::setprecision(4) << result.sigma0 << ", redundancy "
@@ -434,6 +455,34 @@ int RunAdjust(const std::string& project_path) {
   return result.IsSolutionUsable() ? EXIT_SUCCESS : 2;
 }
 
+// The frame block's size from --strips, --images_per_strip, the overlaps and
+// --points_per_image, within bounds a block can have.
+bool FrameBlockSizeFromFlags(uniat::adjust::FrameBlockOptions* o, std::string* error) {
+  if (FLAGS_strips < 1 || FLAGS_strips > 1000 || FLAGS_images_per_strip < 2 ||
+      FLAGS_images_per_strip > 10000 || FLAGS_strips * FLAGS_images_per_strip > 100000) {
+    *error = "--strips must be in [1, 1000], --images_per_strip in [2, 10000], at most 100000 images";
+    return false;
+  }
+  if (!(FLAGS_forward_overlap > 0.0 && FLAGS_forward_overlap <= 0.95) ||
+      !(FLAGS_side_overlap >= 0.0 && FLAGS_side_overlap <= 0.95)) {
+    *error = "--forward_overlap must be in (0, 0.95] and --side_overlap in [0, 0.95]";
+    return false;
+  }
+  if (FLAGS_points_per_image < 0 || FLAGS_points_per_image > 100000) {
+    *error = "--points_per_image must be in [0, 100000]";
+    return false;
+  }
+  o->strips = FLAGS_strips;
+  o->images_per_strip = FLAGS_images_per_strip;
+  o->forward_overlap = FLAGS_forward_overlap;
+  o->side_overlap = FLAGS_side_overlap;
+  if (FLAGS_points_per_image > 0) {
+    o->tie_points = std::max(1, static_cast<int>(FLAGS_points_per_image * o->strips * o->images_per_strip *
+                                                 (1.0 - o->forward_overlap) * (1.0 - o->side_overlap)));
+  }
+  return true;
+}
+
 constexpr const char* kSimulateKinds = "frame-block, utm-block, two-media, cylinder, pushbroom-pair, rpc-pair";
 
 int RunSimulate(const std::string& kind) {
@@ -444,6 +493,7 @@ int RunSimulate(const std::string& kind) {
   if (kind == "frame-block") {
     uniat::adjust::FrameBlockOptions options;
     options.seed = seed;
+    if (std::string error; !FrameBlockSizeFromFlags(&options, &error)) return Fail("simulate: " + error);
     sim = uniat::adjust::SimulateFrameBlock(options);
   } else if (kind == "utm-block") {
     uniat::adjust::UtmBlockOptions options;

@@ -19,3 +19,8 @@ add_executable(sensor_benchmark sensor_benchmark.cc)
 target_link_libraries(sensor_benchmark PRIVATE uniat_io uniat_sim benchmark::benchmark)
 target_compile_definitions(sensor_benchmark PRIVATE
   UNIAT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+
+# precision_benchmark: precision (Schur complement, dense reduced system) and
+# reliability against the solve's time and peak memory, 500 and 2500 images.
+add_executable(precision_benchmark precision_benchmark.cc)
+target_link_libraries(precision_benchmark PRIVATE uniat_adjust uniat_sim benchmark::benchmark)

@@ -46,6 +46,9 @@ add_library(uniat_adjust
   adjust/parameter_space.cc
   adjust/adjustment.cc
   adjust/plausibility.cc
+  adjust/precision.cc
+  adjust/table_refresh.cc
+  adjust/statistics.cc
   adjust/universal_residual.cc
   adjust/rigorous_frame_residual.cc
 )

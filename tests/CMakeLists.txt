@@ -79,7 +79,8 @@ target_compile_definitions(io_dg_metadata_test PRIVATE
 # --- adjust
 # uniat_io reads the demo block the adjust tests run on.
 foreach(name block_test compare_test segments_test universal_residual_test adjustment_test
-             parameter_space_test plausibility_test)
+             parameter_space_test plausibility_test
+             precision_test table_refresh_test statistics_test)
   uniat_add_test(adjust ${name} uniat_io uniat_sim)
   target_compile_definitions(adjust_${name} PRIVATE UNIAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
@@ -314,6 +315,24 @@ uniat_cli_files_test(adjust_simulated_rigorous
        --residual=rigorous)
 set_tests_properties(cli.adjust_simulated cli.adjust_simulated_rigorous PROPERTIES
   FIXTURES_REQUIRED uniat_cli_sim5)
+# The reliability columns and figures (issue 13); a bad --snooping.
+uniat_cli_files_test(adjust_simulated_reliability
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_sim5_reliability"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/adjust_sim5_reliability/residuals.txt"
+         "FILE_REGEX=\n# image point vx vy normalised flag r_x r_y w_x w_y [^\n]*\n[^ ]+ [^ ]+ [^ ]+ [^ ]+ [^ ]+ [01] 0\\.[0-9]+ 0\\.[0-9]+ -?[0-9.e-]+ -?[0-9.e-]+\n"
+  ARGS adjust "${UNIAT_CLI_OUT}/sim5/project.json" "--out=${UNIAT_CLI_OUT}/adjust_sim5_reliability")
+uniat_cli_files_test(adjust_simulated_reliability_json
+  CHECKS EXPECT_EXIT=0 "REMOVE_DIR=${UNIAT_CLI_OUT}/adjust_sim5_reliability_json"
+         "FILE_REGEX_FILE=${UNIAT_CLI_OUT}/adjust_sim5_reliability_json/report.json"
+         "FILE_REGEX=\"reliability\": {[^}]*\"computed\": true[^$]*\"timing\": {\n *\"precision_s\": [0-9.e-]+,\n *\"read_s\""
+  ARGS adjust "${UNIAT_CLI_OUT}/sim5/project.json" "--out=${UNIAT_CLI_OUT}/adjust_sim5_reliability_json")
+uniat_cli_files_test(adjust_bad_snooping
+  CHECKS EXPECT_EXIT=1 "STDERR_REGEX_1=--snooping must be flag or iterate"
+  ARGS adjust "${UNIAT_CLI_OUT}/sim5/project.json" "--out=${UNIAT_CLI_OUT}/adjust_sim5_bad_snooping"
+       --snooping=sometimes)
+set_tests_properties(cli.adjust_simulated_reliability cli.adjust_simulated_reliability_json
+  cli.adjust_bad_snooping PROPERTIES FIXTURES_REQUIRED uniat_cli_sim5)
+
 
 # The shipped frame block (data/synthetic/frame-block).
 uniat_cli_in("${UNIAT_CLI_OUT}/adjust_frame_block" "${UNIAT_CLI_ADJUST_FILES}" files)

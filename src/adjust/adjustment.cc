@@ -12,6 +12,9 @@
 #include <ceres/rotation.h>
 
 #include "adjust/plausibility.h"
+#include "adjust/precision.h"
+#include "adjust/statistics.h"
+#include "adjust/table_refresh.h"
 #include "adjust/universal_residual.h"
 #include "models/rotation.h"
 
@@ -90,6 +93,16 @@ bool AdjustOptions::Check(std::string* error) const {
   auto positive = [](double v, double max) { return std::isfinite(v) && v > 0.0 && v <= max; };
   if (!positive(loss_scale, 1e6) || !positive(flag_threshold, 1e6)) {
     *error = "the robust loss scale and the flag threshold must be finite, > 0 and <= 1e6";
+    return false;
+  }
+  for (double level : {alpha0, beta0, alpha_global}) {
+    if (!(level > 0.0 && level < 1.0)) {
+      *error = "the significance levels alpha0, alpha_global and the power beta0 must be in (0, 1)";
+      return false;
+    }
+  }
+  if (max_snooping_removals < 0 || max_snooping_removals > 1000000) {
+    *error = "max_snooping_removals must be in [0, 1000000]";
     return false;
   }
   if (!positive(function_tolerance, 1.0) || !positive(parameter_tolerance, 1.0) ||
@@ -177,199 +190,6 @@ struct AttitudePriorFunctor {
   int offset = 0;   // the quaternion in the image's block
   int tangent = 0;  // its corrections in δ
   double reference[4] = {1, 0, 0, 0};
-};
-
-// The segment tables of all images, rebuilt when the solver moves.
-class TableManager final : public ceres::EvaluationCallback {
- public:
-  TableManager(Block* block, ParameterSpace* space, bool universal)
-      : block_(block), space_(space), universal_(universal),
-        tables_(block->images.size()), boxes_(block->images.size()),
-        exact_(block->images.size(), false), footprints_(block->images.size(), models::Box::Empty()),
-        footprint_known_(block->images.size(), false), choices_(block->images.size()),
-        chosen_(block->images.size(), false), residuals_(block->images.size()),
-        observed_(block->images.size()), u_fixed_(block->images.size(), false) {
-    for (const Observation& o : block->observations) observed_[o.image].push_back(o.point);
-  }
-
-  // Builds every table at the start values.
-  bool Initialise(std::string* error) {
-    space_->ApplyCorrections();
-    space_->CopyToChains(block_);
-    if (!universal_) return true;
-    for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
-      if (!Rebuild(j, error)) return false;
-    }
-    return true;
-  }
-
-  void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool new_evaluation_point) override {
-    if (!new_evaluation_point) return;
-    space_->ApplyCorrections();  // δ -> parameter values
-    const std::vector<bool> changed = space_->CopyToChains(block_);
-    if (!universal_) return;
-    for (int j = 0; j < static_cast<int>(block_->images.size()); ++j) {
-      if (changed[j] && exact_[j]) {
-        // The form is exact for any parameters (affine U, frame-like F):
-        // only the one segment's coefficients move; nothing to verify.
-        models::TaylorSegment segment;
-        if (models::TaylorSegment::Build(block_->images[j].chain, tables_[j].segment(0).Xbar0,
-                                         &segment) &&
-            tables_[j].ReplaceSegment(0, segment)) {
-          ++refreshes_;
-          continue;
-        }
-      }
-      if (tables_[j].direct()) continue;  // the chain itself: nothing to rebuild
-      const bool left = !exact_[j] && PointsLeftBox(j);
-      if (changed[j] && !left && tables_[j].num_segments() >= 1) {
-        // Same split structure, re-formed and re-verified: the observations
-        // keep their sticky segments (DESIGN.md "Segment faces").
-        models::SegmentTableOptions options = block_->table_options;
-        options.tolerance = block_->ToleranceFor(block_->images[j]);
-        if (tables_[j].Refresh(block_->images[j].chain, options)) {
-          ++refreshes_;
-          continue;
-        }
-      }
-      if (changed[j] || left) {
-        std::string error;
-        // A table that cannot be built for these parameters must not answer
-        // with the old ones: its residuals fail and Ceres rejects the step.
-        if (!Rebuild(j, &error)) tables_[j].Invalidate();
-      }
-    }
-  }
-
-  void set_u_fixed(int image, bool u_fixed) { u_fixed_[image] = u_fixed; }
-
-  void AddResidual(int image, int point, UniversalResidual* r) {
-    residuals_[image].push_back({point, r});
-  }
-
-  // Sticky segments at the current (accepted) point.
-  void StickSegments() {
-    for (int j = 0; j < static_cast<int>(residuals_.size()); ++j) {
-      if (tables_[j].num_segments() <= 1) continue;  // nothing to choose (or direct)
-      for (const auto& [point, r] : residuals_[j]) {
-        r->set_segment(tables_[j].FindIndex(block_->points[point].Xbar));
-      }
-    }
-  }
-
-  const models::SegmentTable& table(int j) const { return tables_[j]; }
-  const models::EvaluationChoice& choice(int j) const { return choices_[j]; }
-  const models::SegmentTable* table_ptr(int j) const { return &tables_[j]; }
-  int builds() const { return builds_; }
-  int refreshes() const { return refreshes_; }
-
- private:
-  bool PointsLeftBox(int j) const {
-    for (int p : observed_[j]) {
-      if (!boxes_[j].Contains(block_->points[p].Xbar)) return true;
-    }
-    return false;
-  }
-
-  bool Rebuild(int j, std::string* error) {
-    const Image& image = block_->images[j];
-    const Camera& camera = block_->cameras[image.camera];
-    models::Box box = models::Box::Empty();
-    for (int p : observed_[j]) box.Extend(block_->points[p].Xbar);
-    // The footprint at the start values (it projects every point of the
-    // block: too dear for every rebuild); the observed points' box keeps
-    // the table over them as they move.
-    if (camera.has_extent && !footprint_known_[j]) {
-      std::string ignored;
-      footprint_known_[j] = true;
-      if (!ImageFootprint(*block_, j, &footprints_[j], &ignored)) footprints_[j] = models::Box::Empty();
-    }
-    if (!footprints_[j].IsEmpty()) {
-      box.Extend(footprints_[j].lo);
-      box.Extend(footprints_[j].hi);
-    }
-    if (box.IsEmpty()) {
-      *error = "image " + image.id + ": no observed point and no format to build a table over";
-      return false;
-    }
-    const Eigen::Vector3d margin =
-        (0.05 * box.size()).cwiseMax(Eigen::Vector3d::Constant(1e-3 * (1.0 + box.size().norm())));
-    box.lo -= margin;
-    box.hi += margin;
-    models::EvaluationChoiceOptions options;
-    options.mode = block_->evaluation_mode;
-    options.table = block_->table_options;
-    options.table.tolerance = block_->ToleranceFor(image);
-    options.u_fixed = u_fixed_[j];
-    // An earlier image of the same kind (camera, models, shortcut) was timed:
-    // its costs hold for this one.
-    const std::string kind = EvaluationKind(*block_, j, u_fixed_[j]);
-    const auto like = timed_kind_.find(kind);
-    if (like != timed_kind_.end() && chosen_[like->second]) {
-      options.timed_like = &choices_[like->second];
-    }
-    // A rebuild during the solve keeps the evaluation chosen at the start:
-    // the choice is the image's, not the iterate's.
-    if (chosen_[j]) {
-      options.mode = choices_[j].table ? models::EvaluationMode::kTable
-                                       : models::EvaluationMode::kDirect;
-    }
-    std::vector<Eigen::Vector3d> points;
-    for (int p : observed_[j]) points.push_back(block_->points[p].Xbar);
-    models::SegmentTable table;
-    models::EvaluationChoice choice;
-    if (!models::ChooseEvaluation(image.chain, box, points, static_cast<int>(points.size()),
-                                  options, &table, &choice, error)) {
-      *error = "image " + image.id + ": " + *error;
-      return false;
-    }
-    ++builds_;
-    if (!chosen_[j]) {
-      choices_[j] = choice;
-      chosen_[j] = true;
-      timed_kind_.emplace(kind, j);
-    } else {
-      choices_[j].segments = choice.segments;
-      choices_[j].max_error = choice.max_error;
-      choices_[j].met_tolerance = choice.met_tolerance;
-    }
-    const bool exact = models::IsExactTable(image.chain, table);
-    tables_[j] = std::move(table);
-    boxes_[j] = box;
-    exact_[j] = exact;
-    // A rebuilt table has new segments: sticky indices would point anywhere.
-    for (const auto& entry : residuals_[j]) entry.second->set_segment(-1);
-    return true;
-  }
-
-  Block* block_;
-  ParameterSpace* space_;
-  bool universal_;
-  std::vector<models::SegmentTable> tables_;
-  std::vector<models::Box> boxes_;
-  std::vector<bool> exact_;
-  std::vector<models::Box> footprints_;  // at the start values (empty: none)
-  std::vector<bool> footprint_known_;
-  std::vector<models::EvaluationChoice> choices_;  // per image, made at its first build
-  std::vector<bool> chosen_;
-  std::vector<std::vector<std::pair<int, UniversalResidual*>>> residuals_;  // (point, residual)
-  std::vector<std::vector<int>> observed_;  // observed points per image
-  std::vector<bool> u_fixed_;  // per image: UniversalResidual::UFixedFor its layout
-  std::map<std::string, int> timed_kind_;  // ChainKind -> the first image timed
-  int builds_ = 0;
-  int refreshes_ = 0;
-};
-
-class StickyCallback final : public ceres::IterationCallback {
- public:
-  explicit StickyCallback(TableManager* tables) : tables_(tables) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    if (summary.step_is_successful) tables_->StickSegments();
-    return ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  TableManager* tables_;
 };
 
 // Image j's residual layout over its correction blocks δ (blocks without
@@ -582,60 +402,328 @@ bool SolveStayedFinite(const Block& block, const ceres::Solver::Summary& summary
   return false;
 }
 
-}  // namespace
+// What the steps of Adjust share about the problem they set up.
+struct ProblemSetup {
+  std::vector<bool> determined;  // per point: seen in >= 2 images, or control seen once
+  std::vector<bool> in_problem;  // per point: an unknown of the problem
+  std::vector<bool> used_block;  // per parameter block: reached by a residual (an unknown)
+  int num_equations = 0;         // scalar observation equations
+  bool minimal_constraints = false;  // the datum is ChooseDatum's (a free network)
+  // Per block observation: its residual block (nullptr if not in the problem).
+  std::vector<ceres::ResidualBlockId> image_residual;
+  // The other observations' residual blocks: control, parameter priors,
+  // attitude priors (groups 0, 1, 2 of the variance components).
+  std::vector<std::pair<int, ceres::ResidualBlockId>> other_residual;
+};
 
-bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, std::string* error) {
-  if (!options.Check(error)) return false;
-  *result = AdjustResult{};
-  result->residual = options.residual;
-  result->loss = options.loss;
-  const int num_images = static_cast<int>(block->images.size());
-  const int num_points = static_cast<int>(block->points.size());
-  if (num_images == 0 || block->observations.empty()) {
-    *error = "nothing to adjust: the block has no images or no image observations";
-    return false;
+// "X0 of image 101": the parameter behind correction `tangent` of `pb`.
+std::string UnknownName(const ParameterBlock& pb, int tangent) {
+  for (size_t i = 0; i < pb.values.size(); ++i) {
+    const int t = pb.tangent_index[i];
+    if (t < 0) continue;
+    const int run = pb.QuaternionAt(static_cast<int>(i));
+    if (run < 0 && t == tangent) return pb.param_names[i] + " of " + pb.name;
+    if (run >= 0 && tangent >= t && tangent < t + 3) {
+      return "the rotation (correction " + std::to_string(tangent - t + 1) + " of 3) of " + pb.name;
+    }
   }
+  return "unknown " + std::to_string(tangent) + " of " + pb.name;
+}
 
-  // Which points the adjustment determines: seen in >= 2 images, or control.
+using ImageParamAt = std::vector<std::pair<const ParameterBlock*, size_t>>;
+
+// σ = s0·sqrt(q) of the points, and of every free parameter of the blocks in
+// the problem (`other_of`: block → its index in the precision, or -1).
+void SigmasFromPrecision(const Block& block, const ParameterSpace& space, const Precision& precision,
+                         const std::vector<int>& point_of, const std::vector<int>& other_of,
+                         double s0, const ImageParamAt& image_param_at, AdjustResult* result) {
+  for (size_t i = 0; i < point_of.size(); ++i) {
+    if (point_of[i] < 0) continue;
+    result->point_sigma[i] = s0 * precision.Sigma_pp(point_of[i]).diagonal().cwiseMax(0.0).cwiseSqrt();
+  }
+  std::map<const ParameterBlock*, std::vector<double>> block_sigma;
+  for (size_t bi = 0; bi < space.blocks().size(); ++bi) {
+    const ParameterBlock& pb = space.blocks()[bi];
+    if (other_of[bi] < 0) continue;
+    const int n = static_cast<int>(pb.values.size());
+    const Eigen::MatrixXd Cd = precision.Sigma_cc(other_of[bi], other_of[bi]);  // of δ
+    // Of the parameters: P·C_δ·Pᵀ with P = ∂values/∂δ.
+    const Eigen::MatrixXd P = pb.CorrectionJacobian();
+    const Eigen::MatrixXd C = P * Cd * P.transpose();
+    std::vector<double> sig(n);
+    for (int i = 0; i < n; ++i) {
+      sig[i] = pb.free[i] && pb.QuaternionAt(i) < 0 ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
+    }
+    block_sigma[&pb] = sig;
+    if (pb.scope != models::ParamScope::kImage || pb.owner < 0) continue;
+    // σ of the projection centre: E·C·Eᵀ with E = ∂eye/∂(this block).
+    const models::ImageChain& chain = block.images[pb.owner].chain;
+    const ColumnMap& map = space.columns(pb.owner);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> E = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n);
+    for (const auto& [p, d_eye] : PositionParams(chain)) {
+      if (map.block[chain.F_offset() + p] == static_cast<int>(bi)) {
+        E.col(map.index[chain.F_offset() + p]) += d_eye;
+      }
+    }
+    const Eigen::Matrix3d C_eye = E * C * E.transpose();
+    result->image_position_sigma[pb.owner] = s0 * C_eye.diagonal().cwiseMax(0.0).cwiseSqrt();
+    // The rotation: ω φ κ from the covariance of its corrections.
+    for (size_t run = 0; run < pb.quaternion_offsets.size(); ++run) {
+      const int t = pb.tangent_index[pb.quaternion_offsets[run]];
+      if (t < 0) continue;
+      result->image_rotation_sigma[pb.owner] =
+          s0 * RotationSigma(pb, static_cast<int>(run), Cd.block(t, t, 3, 3));
+    }
+  }
+  for (size_t k = 0; k < result->image_params.size(); ++k) {
+    auto it = block_sigma.find(image_param_at[k].first);
+    if (it != block_sigma.end()) result->image_params[k].sigma = it->second[image_param_at[k].second];
+  }
+  for (ParamEstimate& e : result->camera_params) {
+    for (const auto& [pb, sig] : block_sigma) {
+      if (pb->name != e.block) continue;
+      for (size_t i = 0; i < pb->param_names.size(); ++i) {
+        if (pb->param_names[i] == e.name) e.sigma = sig[i];
+      }
+    }
+  }
+}
+
+// vᵀPv and Σ r per observation group: the image coordinates of each camera,
+// control, parameter priors, attitude priors (groups without observations
+// are left out).
+void VarianceComponentsAtSolution(const Block& block, const ProblemSetup& setup,
+                                  const Precision& precision, AdjustResult* result) {
+  std::vector<AdjustResult::VarianceComponent> groups(block.cameras.size() + 3);
+  for (size_t c = 0; c < block.cameras.size(); ++c) {
+    groups[c].group = "image coordinates of camera " + block.cameras[c].id;
+  }
+  const size_t base = block.cameras.size();
+  groups[base].group = "control";
+  groups[base + 1].group = "parameter priors (GNSS)";
+  groups[base + 2].group = "attitude priors";
+  for (size_t k = 0; k < result->observations.size(); ++k) {
+    const ObservationResult& o = result->observations[k];
+    if (!o.valid || !o.r.allFinite()) continue;
+    AdjustResult::VarianceComponent& g = groups[block.images[block.observations[k].image].camera];
+    g.observations += 2;
+    g.vPv += o.normalized.squaredNorm();
+    g.redundancy += o.r.sum();
+  }
+  for (const auto& [group, id] : setup.other_residual) {
+    const int k = precision.residual_index(id);
+    if (k < 0) continue;
+    AdjustResult::VarianceComponent& g = groups[base + group];
+    g.observations += static_cast<int>(precision.Residuals(k).size());
+    g.vPv += precision.Residuals(k).squaredNorm();
+    g.redundancy += precision.Redundancy(k).trace();
+  }
+  result->variance_components.clear();
+  for (AdjustResult::VarianceComponent& g : groups) {
+    if (g.observations == 0) continue;
+    // A group with less than one redundant observation has no estimable
+    // component: its σ's stay as given.
+    const double f = std::sqrt(g.vPv / g.redundancy);
+    g.sigma_factor = g.redundancy >= 1.0 && std::isfinite(f) && f > 0.0 ? f : 1.0;
+    result->variance_components.push_back(g);
+  }
+}
+
+// Redundancy numbers, normalized residuals, minimal detectable blunders and
+// the external reliability of every image observation; Σ r over every
+// residual; the global test and data snooping (Baarda).
+void ReliabilityAtSolution(const AdjustOptions& options, const Block& block, const ProblemSetup& setup,
+                           Precision* precision, AdjustResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!precision->ComputeRedundancy()) return;
+  ReliabilitySummary& rs = result->reliability;
+  rs.alpha0 = options.alpha0;
+  rs.beta0 = options.beta0;
+  rs.alpha_global = options.alpha_global;
+  rs.critical_w = NormalQuantile(1.0 - 0.5 * options.alpha0);
+  rs.delta0 = NoncentralityForPower(options.alpha0, options.beta0);
+  rs.min_redundancy_number = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < result->observations.size(); ++k) {
+    ObservationResult& o = result->observations[k];
+    const int index = setup.image_residual[k] ? precision->residual_index(setup.image_residual[k]) : -1;
+    if (!o.valid || index < 0) continue;
+    const Eigen::MatrixXd& R = precision->Redundancy(index);
+    const Eigen::Vector2d& sigma = block.observations[k].sigma;  // a priori
+    for (int a = 0; a < 2; ++a) {
+      const double r = std::max(R(a, a), 0.0);
+      o.r[a] = r;
+      o.w[a] = r > 0.0 ? o.normalized[a] / std::sqrt(r) : std::numeric_limits<double>::quiet_NaN();
+      o.mdb[a] = r > 0.0 ? std::abs(sigma[a]) * rs.delta0 / std::sqrt(r)
+                         : std::numeric_limits<double>::infinity();
+      o.external[a] = r > 0.0 ? rs.delta0 * std::sqrt(std::max(0.0, 1.0 - r) / r)
+                              : std::numeric_limits<double>::infinity();
+      rs.min_redundancy_number = std::min(rs.min_redundancy_number, r);
+      if (std::isfinite(o.mdb[a])) rs.mdb_max = std::max(rs.mdb_max, o.mdb[a]);
+      if (std::isfinite(o.external[a])) rs.external_max = std::max(rs.external_max, o.external[a]);
+      if (std::abs(o.w[a]) > rs.max_abs_w) {
+        rs.max_abs_w = std::abs(o.w[a]);
+        rs.max_abs_w_observation = static_cast<int>(k);
+      }
+    }
+    o.snooped = o.w.cwiseAbs().maxCoeff() > rs.critical_w;
+    if (o.snooped) rs.snooped.push_back(static_cast<int>(k));
+  }
+  if (!std::isfinite(rs.min_redundancy_number)) rs.min_redundancy_number = 0.0;
+  std::sort(rs.snooped.begin(), rs.snooped.end(), [&](int a, int b) {
+    return result->observations[a].w.cwiseAbs().maxCoeff() > result->observations[b].w.cwiseAbs().maxCoeff();
+  });
+  rs.flagged = static_cast<int>(rs.snooped.size());
+  rs.sum_redundancy = precision->SumOfRedundancyNumbers();
+  rs.chi2 = result->sigma0 * result->sigma0 * result->redundancy;
+  rs.chi2_critical = result->redundancy > 0 ? ChiSquareQuantile(1.0 - options.alpha_global, result->redundancy) : 0.0;
+  rs.global_test_passed = result->redundancy > 0 && rs.chi2 <= rs.chi2_critical;
+  rs.computed = true;
+  VarianceComponentsAtSolution(block, setup, *precision, result);
+  rs.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The points' covariance S-transformed to the inner-constraint datum over
+// options.datum_points (every point when empty); the report names it.
+void InnerConstraintDatum(const AdjustOptions& options, const Block& block,
+                          const std::vector<int>& point_of, Precision* precision,
+                          AdjustResult* result) {
+  std::vector<int> datum;
+  for (const std::string& id : options.datum_points) {
+    for (size_t i = 0; i < block.points.size(); ++i) {
+      if (block.points[i].id == id && point_of[i] >= 0) datum.push_back(point_of[i]);
+    }
+  }
+  if (options.datum_points.empty()) {
+    for (int p : point_of) {
+      if (p >= 0) datum.push_back(p);
+    }
+  }
+  std::string error;
+  // Attitude priors observe the rotation: then only translation and scale
+  // are the datum's (ChooseDatum fixes only the first image's position).
+  if (!precision->TransformToInnerConstraints(datum, block.attitude_priors.empty(), &error)) {
+    result->warnings.push_back("inner constraints not applied (" + error +
+                               "): the points' sigma keep the minimal constraints");
+    return;
+  }
+  result->datum += "; the points' sigma in the inner-constraint datum (minimum trace over " +
+                   std::to_string(datum.size()) + " points" +
+                   (options.datum_points.empty() ? ", all" : ", the project's datum_points") +
+                   "), the images' sigma with the minimal constraints";
+}
+
+// The precision of the solution from the normal equations (precision.h):
+// decided before any work (a gauge left to the solver has none); a rank
+// defect names what is not determined, and every σ stays NaN.
+void PrecisionAtSolution(const AdjustOptions& options, const Block& block, ParameterSpace* space,
+                         ceres::Problem* problem, const std::vector<bool>& in_problem,
+                         const std::vector<bool>& used_block, int num_threads,
+                         const ImageParamAt& image_param_at, const ProblemSetup& setup,
+                         AdjustResult* result) {
+  if (!options.automatic_datum && result->datum.rfind("none", 0) == 0) {
+    result->covariance_message = "not computed: no datum (gauge left to the solver)";
+    return;
+  }
+  std::vector<double*> points, others;
+  std::vector<int> point_of(block.points.size(), -1), other_of(space->blocks().size(), -1);
+  std::vector<int> point_id;  // precision's point -> block point
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    if (!in_problem[i]) continue;
+    point_of[i] = static_cast<int>(points.size());
+    point_id.push_back(static_cast<int>(i));
+    points.push_back(const_cast<double*>(block.points[i].Xbar.data()));
+  }
+  std::vector<int> block_id;  // precision's other block -> parameter block
+  for (size_t b = 0; b < space->blocks().size(); ++b) {
+    if (!used_block[b]) continue;
+    other_of[b] = static_cast<int>(others.size());
+    block_id.push_back(static_cast<int>(b));
+    others.push_back(space->blocks()[b].delta.data());
+  }
+  if (options.at_solution) options.at_solution(problem, points, others);
+  PrecisionOptions precision_options;
+  precision_options.num_threads = num_threads;
+  Precision precision;
+  std::string error;
+  if (!precision.Compute(*problem, points, others, precision_options, &error)) {
+    const Undetermined& u = precision.undetermined();
+    if (u.point >= 0) {
+      error = "point " + block.points[point_id[u.point]].id + " is not determined";
+    } else if (u.block >= 0) {
+      error = UnknownName(space->blocks()[block_id[u.block]], u.index) +
+              " is not determined (the first zero pivot of the reduced normal equations)";
+    }
+    result->covariance_message = "not computed: " + error + "; every sigma is NaN";
+    result->warnings.push_back("precision " + result->covariance_message);
+    return;
+  }
+  // The redundancy numbers first: they take Σ in the solution's own datum
+  // (they do not depend on it).
+  ReliabilityAtSolution(options, block, setup, &precision, result);
+  if (setup.minimal_constraints && options.inner_constraints) {
+    InnerConstraintDatum(options, block, point_of, &precision, result);
+  }
+  result->covariance_ok = true;
+  result->covariance_message =
+      "a-posteriori: sigma0 * sqrt(q), q from the normal equations (points eliminated, "
+      "dense Cholesky of the reduced system)";
+  const double s0 = result->sigma0 > 0.0 ? result->sigma0 : 1.0;
+  SigmasFromPrecision(block, *space, precision, point_of, other_of, s0, image_param_at, result);
+}
+
+
+// Observations refer to existing images and points; which points the
+// adjustment determines: seen in >= 2 images, or control seen once.
+bool DeterminedPoints(const Block& block, std::vector<bool>* determined, std::string* error) {
+  const int num_images = static_cast<int>(block.images.size());
+  const int num_points = static_cast<int>(block.points.size());
   std::vector<int> views(num_points, 0);
-  for (const Observation& o : block->observations) {
+  for (const Observation& o : block.observations) {
     if (o.image < 0 || o.image >= num_images || o.point < 0 || o.point >= num_points) {
       *error = "an observation refers to an image or point that does not exist";
       return false;
     }
     ++views[o.point];
   }
-  if (!CheckStartValues(*block, &result->warnings, error)) return false;
-  std::vector<bool> determined(num_points, false);
+  determined->assign(num_points, false);
   for (int i = 0; i < num_points; ++i) {
-    determined[i] = views[i] >= 2 || (views[i] >= 1 && block->points[i].kind == PointKind::kControl);
+    (*determined)[i] = views[i] >= 2 || (views[i] >= 1 && block.points[i].kind == PointKind::kControl);
   }
+  return true;
+}
 
-  ParameterSpace space;
-  if (!ParameterSpace::Build(*block, &space, error)) return false;
+// The datum, named: control and projection-centre priors, the parameters the
+// project fixes, minimal constraints for a free network (ChooseDatum), or
+// none (the gauge left to the solver).
+std::string FixDatum(const AdjustOptions& options, const Block& block,
+                     const std::vector<bool>& determined, ParameterSpace* space,
+                     bool* minimal_constraints) {
   bool has_control = false, has_position_prior = false, user_fixed = false;
-  for (int i = 0; i < num_points; ++i) {
-    has_control = has_control || (block->points[i].kind == PointKind::kControl && determined[i]);
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    has_control = has_control || (block.points[i].kind == PointKind::kControl && determined[i]);
   }
-  for (const ParamPrior& p : block->param_priors) {
-    const int index = block->images[p.image].chain.F().model->ParamIndex(p.param);
-    for (const auto& [q, d_eye] : PositionParams(block->images[p.image].chain)) {
+  for (const ParamPrior& p : block.param_priors) {
+    const int index = block.images[p.image].chain.F().model->ParamIndex(p.param);
+    for (const auto& [q, d_eye] : PositionParams(block.images[p.image].chain)) {
       has_position_prior = has_position_prior || q == index;
     }
   }
-  for (const Image& image : block->images) user_fixed = user_fixed || !image.freedom.fixed.empty();
+  for (const Image& image : block.images) user_fixed = user_fixed || !image.freedom.fixed.empty();
   if (has_control || has_position_prior) {
-    result->datum = has_control ? "control points" : "";
-    if (has_position_prior) result->datum += std::string(has_control ? " and " : "") + "projection-centre priors";
-  } else if (user_fixed) {
-    result->datum = "the parameters the project fixes";
-  } else if (options.automatic_datum) {
-    result->datum = ChooseDatum(*block, &space, !block->attitude_priors.empty());
-  } else {
-    result->datum = "none: the gauge freedom is left to the solver (as BAL's bundle_adjuster does)";
+    std::string datum = has_control ? "control points" : "";
+    if (has_position_prior) datum += std::string(has_control ? " and " : "") + "projection-centre priors";
+    return datum;
   }
+  if (user_fixed) return "the parameters the project fixes";
+  if (options.automatic_datum) {
+    *minimal_constraints = true;
+    return ChooseDatum(block, space, !block.attitude_priors.empty());
+  }
+  return "none: the gauge freedom is left to the solver (as BAL's bundle_adjuster does)";
+}
 
-  // Every observation must project at the start values.
+// Every observation must project at the start values.
+bool ObservationsProjectAtStart(Block* block, const ParameterSpace& space, std::string* error) {
   space.CopyToChains(block);
   std::vector<int> failing;
   for (size_t k = 0; k < block->observations.size(); ++k) {
@@ -645,121 +733,109 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       failing.push_back(static_cast<int>(k));
     }
   }
-  if (!failing.empty()) {
-    const Observation& o = block->observations[failing[0]];
-    *error = std::to_string(failing.size()) + " observation(s) do not project at the start values, "
-             "e.g. point " + block->points[o.point].id + " in image " + block->images[o.image].id;
-    return false;
+  if (failing.empty()) return true;
+  const Observation& o = block->observations[failing[0]];
+  *error = std::to_string(failing.size()) + " observation(s) do not project at the start values, "
+           "e.g. point " + block->points[o.point].id + " in image " + block->images[o.image].id;
+  return false;
+}
+
+ceres::LossFunction* MakeLoss(const AdjustOptions& options) {
+  switch (options.loss) {
+    case LossKind::kHuber:
+      return new ceres::HuberLoss(options.loss_scale);
+    case LossKind::kCauchy:
+      return new ceres::CauchyLoss(options.loss_scale);
+    case LossKind::kNone:
+      return nullptr;
   }
+  return nullptr;
+}
 
-  // The unknowns: corrections δ to the start values, scaled so that each
-  // moves the whitened residuals by about one unit (ParameterBlock).
-  const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
-  for (size_t b = 0; b < space.blocks().size(); ++b) space.blocks()[b].StartCorrections(scales[b]);
-
+// One residual per image observation of a determined point, ordered by
+// image, then segment: Ceres evaluates them in this order, so each image's
+// table stays in cache (DESIGN.md).
+void AddImageResiduals(const AdjustOptions& options, Block* block, ParameterSpace* space,
+                       const std::vector<ResidualLayout>& layouts, TableRefresh* tables,
+                       ceres::Problem* problem, ProblemSetup* setup) {
   const bool universal = options.residual == ResidualKind::kUniversal;
-  std::vector<ResidualLayout> layouts;
-  for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
-  TableManager tables(block, &space, universal);
-  // How each image's residuals take their parameter Jacobian: the table
-  // choice times that.
-  for (int j = 0; j < num_images; ++j) {
-    tables.set_u_fixed(j, UniversalResidual::UFixedFor(block->images[j].chain, layouts[j]));
-  }
-  if (!tables.Initialise(error)) return false;
-
-  ceres::Problem::Options problem_options;
-  problem_options.evaluation_callback = &tables;
-  ceres::Problem problem(problem_options);
-  // Blocks enter the problem with the residuals that use them: a block no
-  // observation or prior reaches is not an unknown.
-  std::vector<bool> used_block(space.blocks().size(), false);
-
-  auto make_loss = [&]() -> ceres::LossFunction* {
-    switch (options.loss) {
-      case LossKind::kHuber:
-        return new ceres::HuberLoss(options.loss_scale);
-      case LossKind::kCauchy:
-        return new ceres::CauchyLoss(options.loss_scale);
-      case LossKind::kNone:
-        return nullptr;
-    }
-    return nullptr;
-  };
-
-  int num_equations = 0;
-  std::vector<bool> in_problem(num_points, false);
-  // Residual blocks ordered by image, then segment: Ceres evaluates them in
-  // this order, so each image's table stays in cache (DESIGN.md).
   std::vector<int> order(block->observations.size());
   std::vector<std::pair<int, int>> keys(block->observations.size());
   for (size_t k = 0; k < order.size(); ++k) {
     const Observation& o = block->observations[k];
     order[k] = static_cast<int>(k);
-    const models::SegmentTable& t = tables.table(o.image);
+    const models::SegmentTable& t = tables->table(o.image);
     keys[k] = {o.image, universal && !t.direct() ? t.FindIndex(block->points[o.point].Xbar) : 0};
   }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] < keys[b]; });
   for (int k : order) {
     const Observation& o = block->observations[k];
-    if (!determined[o.point]) continue;
+    if (!setup->determined[o.point]) continue;
     const Eigen::Matrix2d sqrt_info = o.sigma.cwiseInverse().asDiagonal();
     models::ImageChain* chain = &block->images[o.image].chain;
     ceres::CostFunction* cost;
     if (universal) {
-      auto* r = new UniversalResidual(chain, tables.table_ptr(o.image), &layouts[o.image], o.xp,
+      auto* r = new UniversalResidual(chain, tables->table_ptr(o.image), &layouts[o.image], o.xp,
                                       sqrt_info);
-      tables.AddResidual(o.image, o.point, r);
+      tables->AddResidual(o.image, o.point, r);
       cost = r;
     } else {
       cost = new RigorousChainResidual(chain, &layouts[o.image], o.xp, sqrt_info);
     }
     std::vector<double*> blocks = {block->points[o.point].Xbar.data()};
-    for (int b : space.image_blocks(o.image)) {
-      if (space.blocks()[b].delta.empty()) continue;
-      blocks.push_back(space.blocks()[b].delta.data());
-      used_block[b] = true;
+    for (int b : space->image_blocks(o.image)) {
+      if (space->blocks()[b].delta.empty()) continue;
+      blocks.push_back(space->blocks()[b].delta.data());
+      setup->used_block[b] = true;
     }
-    problem.AddResidualBlock(cost, make_loss(), blocks);
-    in_problem[o.point] = true;
-    num_equations += 2;
+    setup->image_residual[k] = problem->AddResidualBlock(cost, MakeLoss(options), blocks);
+    setup->in_problem[o.point] = true;
+    setup->num_equations += 2;
   }
-  for (int i = 0; i < num_points; ++i) {
+}
+
+// The control points' coordinates, the priors on taking-model parameters
+// (GNSS projection centres) and on rotations (attitude).
+bool AddControlAndPriors(Block* block, ParameterSpace* space, ceres::Problem* problem,
+                         ProblemSetup* setup, std::string* error) {
+  for (size_t i = 0; i < block->points.size(); ++i) {
     const ObjectPoint& p = block->points[i];
-    if (p.kind == PointKind::kControl && in_problem[i]) {
-      problem.AddResidualBlock(new ControlResidual(p.reference, p.sigma), nullptr,
-                               block->points[i].Xbar.data());
-      num_equations += 3;
+    if (p.kind == PointKind::kControl && setup->in_problem[i]) {
+      setup->other_residual.push_back(
+          {0, problem->AddResidualBlock(new ControlResidual(p.reference, p.sigma), nullptr,
+                                        block->points[i].Xbar.data())});
+      setup->num_equations += 3;
     }
   }
   for (const ParamPrior& prior : block->param_priors) {
     int b = -1, index = -1;
-    if (!space.FindFParam(*block, prior.image, prior.param, &b, &index)) {
+    if (!space->FindFParam(*block, prior.image, prior.param, &b, &index)) {
       *error = "image " + block->images[prior.image].id + ": its taking model has no parameter '" +
                prior.param + "' for a prior";
       return false;
     }
-    const ParameterBlock& pb = space.blocks()[b];
+    ParameterBlock& pb = space->blocks()[b];
     if (pb.tangent_index[index] < 0) {
       *error = "image " + block->images[prior.image].id + ": a prior on '" + prior.param +
                "', which the adjustment keeps fixed";
       return false;
     }
-    problem.AddResidualBlock(
-        new ParamPriorResidual(static_cast<int>(pb.delta.size()), pb.tangent_index[index],
-                               (prior.value - pb.reference[index]) / pb.scale[index],
-                               prior.sigma / pb.scale[index]),
-        nullptr, space.blocks()[b].delta.data());
-    used_block[b] = true;
-    num_equations += 1;
+    setup->other_residual.push_back(
+        {1, problem->AddResidualBlock(
+                new ParamPriorResidual(static_cast<int>(pb.delta.size()), pb.tangent_index[index],
+                                       (prior.value - pb.reference[index]) / pb.scale[index],
+                                       prior.sigma / pb.scale[index]),
+                nullptr, pb.delta.data())});
+    setup->used_block[b] = true;
+    setup->num_equations += 1;
   }
   for (const AttitudePrior& prior : block->attitude_priors) {
     int b = -1, offset = -1;
-    if (!RotationOf(*block, space, prior.image, &b, &offset)) {
+    if (!RotationOf(*block, *space, prior.image, &b, &offset)) {
       *error = "image " + block->images[prior.image].id + ": no rotation for an attitude prior";
       return false;
     }
-    const ParameterBlock& pb = space.blocks()[b];
+    ParameterBlock& pb = space->blocks()[b];
     if (pb.tangent_index[offset] < 0) {
       *error = "image " + block->images[prior.image].id +
                ": an attitude prior on a rotation the adjustment keeps fixed";
@@ -771,76 +847,102 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     auto* cost = new ceres::DynamicAutoDiffCostFunction<AttitudePriorFunctor, 4>(functor);
     cost->AddParameterBlock(static_cast<int>(pb.delta.size()));
     cost->SetNumResiduals(3);
-    problem.AddResidualBlock(cost, nullptr, space.blocks()[b].delta.data());
-    used_block[b] = true;
-    num_equations += 3;
+    setup->other_residual.push_back({2, problem->AddResidualBlock(cost, nullptr, pb.delta.data())});
+    setup->used_block[b] = true;
+    setup->num_equations += 3;
   }
+  return true;
+}
 
-  // Unknowns: free parameters of the blocks in the problem, and points.
+// Unknowns: free parameters of the blocks in the problem, and points.
+void CountRedundancy(const Block& block, const ParameterSpace& space, const ProblemSetup& setup,
+                     AdjustResult* result) {
   int num_unknowns = 0;
   for (size_t b = 0; b < space.blocks().size(); ++b) {
-    if (used_block[b]) num_unknowns += space.blocks()[b].TangentSize();
+    if (setup.used_block[b]) num_unknowns += space.blocks()[b].TangentSize();
   }
-  for (int i = 0; i < num_points; ++i) num_unknowns += in_problem[i] ? 3 : 0;
-  result->num_observations = num_equations;
+  for (size_t i = 0; i < block.points.size(); ++i) num_unknowns += setup.in_problem[i] ? 3 : 0;
+  result->num_observations = setup.num_equations;
   result->num_unknowns = num_unknowns;
-  result->redundancy = num_equations - num_unknowns;
+  result->redundancy = setup.num_equations - num_unknowns;
+}
 
-  ceres::Solver::Options solver;
-  ceres::StringToLinearSolverType(Upper(options.linear_solver), &solver.linear_solver_type);
-  ceres::StringToPreconditionerType(Upper(options.preconditioner), &solver.preconditioner_type);
+// Ceres' options from ours; the Schur solvers eliminate the points first.
+bool SolverOptionsFor(const AdjustOptions& options, Block* block, ParameterSpace* space,
+                      const ProblemSetup& setup, ceres::Solver::Options* solver, std::string* error) {
+  ceres::StringToLinearSolverType(Upper(options.linear_solver), &solver->linear_solver_type);
+  ceres::StringToPreconditionerType(Upper(options.preconditioner), &solver->preconditioner_type);
   ceres::StringToSparseLinearAlgebraLibraryType(Upper(options.sparse_linear_algebra_library),
-                                                &solver.sparse_linear_algebra_library_type);
-  solver.max_num_iterations = options.num_iterations;
-  solver.num_threads = options.num_threads > 0
-                           ? options.num_threads
-                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  solver.minimizer_progress_to_stdout = options.progress;
-  solver.function_tolerance = options.function_tolerance;
-  solver.parameter_tolerance = options.parameter_tolerance;
-  solver.gradient_tolerance = options.gradient_tolerance;
-  solver.update_state_every_iteration = true;
-  StickyCallback sticky(&tables);
-  if (universal) solver.callbacks.push_back(&sticky);
-  if (solver.linear_solver_type == ceres::SPARSE_SCHUR ||
-      solver.linear_solver_type == ceres::DENSE_SCHUR ||
-      solver.linear_solver_type == ceres::ITERATIVE_SCHUR) {
+                                                &solver->sparse_linear_algebra_library_type);
+  solver->max_num_iterations = options.num_iterations;
+  solver->num_threads = options.num_threads > 0
+                            ? options.num_threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  solver->minimizer_progress_to_stdout = options.progress;
+  solver->function_tolerance = options.function_tolerance;
+  solver->parameter_tolerance = options.parameter_tolerance;
+  solver->gradient_tolerance = options.gradient_tolerance;
+  solver->update_state_every_iteration = true;
+  if (solver->linear_solver_type == ceres::SPARSE_SCHUR ||
+      solver->linear_solver_type == ceres::DENSE_SCHUR ||
+      solver->linear_solver_type == ceres::ITERATIVE_SCHUR) {
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (int i = 0; i < num_points; ++i) {
-      if (in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
+    for (size_t i = 0; i < block->points.size(); ++i) {
+      if (setup.in_problem[i]) ordering->AddElementToGroup(block->points[i].Xbar.data(), 0);
     }
-    for (size_t b = 0; b < space.blocks().size(); ++b) {
-      if (used_block[b]) ordering->AddElementToGroup(space.blocks()[b].delta.data(), 1);
+    for (size_t b = 0; b < space->blocks().size(); ++b) {
+      if (setup.used_block[b]) ordering->AddElementToGroup(space->blocks()[b].delta.data(), 1);
     }
-    solver.linear_solver_ordering = ordering;
+    solver->linear_solver_ordering = ordering;
   }
   std::string solver_error;
-  if (!solver.IsValid(&solver_error)) {
+  if (!solver->IsValid(&solver_error)) {
     *error = "solver options: " + solver_error;
     return false;
   }
+  return true;
+}
 
-  const auto start = std::chrono::steady_clock::now();
-  ceres::Solve(solver, &problem, &result->summary);
-  result->seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!SolveStayedFinite(*block, result->summary, error)) return false;
-  // The state at the solution (Ceres' last evaluation may have been a
-  // rejected trial point): parameters, chains and tables.
-  tables.PrepareForEvaluation(/*evaluate_jacobians=*/false, /*new_evaluation_point=*/true);
-  result->table_builds = tables.builds();
-  result->table_refreshes = tables.refreshes();
+// vᵀPv of the control points and the priors at the solution.
+double PriorsWeightedSquares(const Block& block, const ParameterSpace& space,
+                             const ProblemSetup& setup) {
+  double vPv = 0.0;
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    const ObjectPoint& p = block.points[i];
+    if (p.kind == PointKind::kControl && setup.in_problem[i]) {
+      vPv += (p.Xbar - p.reference).cwiseQuotient(p.sigma).squaredNorm();
+    }
+  }
+  for (const ParamPrior& prior : block.param_priors) {
+    int b = -1, index = -1;
+    space.FindFParam(block, prior.image, prior.param, &b, &index);
+    const double e = (space.blocks()[b].values[index] - prior.value) / prior.sigma;
+    vPv += e * e;
+  }
+  for (const AttitudePrior& prior : block.attitude_priors) {
+    int b = -1, offset = -1;
+    RotationOf(block, space, prior.image, &b, &offset);
+    AttitudePriorFunctor f{prior.q, prior.sigma, offset};
+    double r3[3];
+    f.Residual(space.blocks()[b].values.data() + offset, r3);
+    vPv += r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2];
+  }
+  return vPv;
+}
 
-  // Residuals at the solution, rigorous chain, without the robust loss.
+// Residuals at the solution, rigorous chain, without the robust loss; σ0 and
+// the RMS of the image residuals.
+void ResidualsAtSolution(const AdjustOptions& options, const Block& block,
+                         const ParameterSpace& space, const ProblemSetup& setup,
+                         AdjustResult* result) {
   double vPv = 0.0, sum_v2 = 0.0;
   int n_v = 0;
-  result->observations.resize(block->observations.size());
-  std::map<int, ImageStats> per_image;
-  for (size_t k = 0; k < block->observations.size(); ++k) {
-    const Observation& o = block->observations[k];
+  result->observations.resize(block.observations.size());
+  for (size_t k = 0; k < block.observations.size(); ++k) {
+    const Observation& o = block.observations[k];
     ObservationResult& r = result->observations[k];
     Eigen::Vector2d xp;
-    if (!determined[o.point] || !block->images[o.image].chain.Project(block->points[o.point].Xbar, &xp)) {
+    if (!setup.determined[o.point] || !block.images[o.image].chain.Project(block.points[o.point].Xbar, &xp)) {
       r.valid = false;
       continue;
     }
@@ -851,45 +953,31 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     sum_v2 += r.v.squaredNorm();
     n_v += 2;
   }
-  for (int i = 0; i < num_points; ++i) {
-    const ObjectPoint& p = block->points[i];
-    if (p.kind == PointKind::kControl && in_problem[i]) {
-      vPv += (p.Xbar - p.reference).cwiseQuotient(p.sigma).squaredNorm();
-    }
-  }
-  for (const ParamPrior& prior : block->param_priors) {
-    int b = -1, index = -1;
-    space.FindFParam(*block, prior.image, prior.param, &b, &index);
-    const double e = (space.blocks()[b].values[index] - prior.value) / prior.sigma;
-    vPv += e * e;
-  }
-  for (const AttitudePrior& prior : block->attitude_priors) {
-    int b = -1, offset = -1;
-    RotationOf(*block, space, prior.image, &b, &offset);
-    AttitudePriorFunctor f{prior.q, prior.sigma, offset};
-    double r3[3];
-    f.Residual(space.blocks()[b].values.data() + offset, r3);
-    vPv += r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2];
-  }
+  vPv += PriorsWeightedSquares(block, space, setup);
   result->sigma0 = result->redundancy > 0 ? std::sqrt(vPv / result->redundancy) : 0.0;
   result->rms_image_residual = n_v > 0 ? std::sqrt(sum_v2 / n_v) : 0.0;
+}
 
-  // Per image and per camera statistics, flagged observations.
+// Per image and per camera statistics; flagged observations, largest |v/σ|
+// first.
+void ImageAndCameraStats(const Block& block, AdjustResult* result) {
+  const int num_images = static_cast<int>(block.images.size());
   result->images.resize(num_images);
-  result->cameras.resize(block->cameras.size());
-  std::vector<double> image_v2(num_images, 0.0), image_n2(num_images, 0.0), camera_v2(block->cameras.size(), 0.0);
-  for (int j = 0; j < num_images; ++j) result->images[j].id = block->images[j].id;
-  for (size_t c = 0; c < block->cameras.size(); ++c) result->cameras[c].id = block->cameras[c].id;
-  for (const Image& image : block->images) ++result->cameras[image.camera].images;
-  for (size_t k = 0; k < block->observations.size(); ++k) {
+  result->cameras.resize(block.cameras.size());
+  std::vector<double> image_v2(num_images, 0.0), image_n2(num_images, 0.0),
+      camera_v2(block.cameras.size(), 0.0);
+  for (int j = 0; j < num_images; ++j) result->images[j].id = block.images[j].id;
+  for (size_t c = 0; c < block.cameras.size(); ++c) result->cameras[c].id = block.cameras[c].id;
+  for (const Image& image : block.images) ++result->cameras[image.camera].images;
+  for (size_t k = 0; k < block.observations.size(); ++k) {
     const ObservationResult& r = result->observations[k];
     if (!r.valid) continue;
-    const Observation& o = block->observations[k];
+    const Observation& o = block.observations[k];
     ImageStats& s = result->images[o.image];
     ++s.observations;
     image_v2[o.image] += r.v.squaredNorm();
     image_n2[o.image] += r.normalized.squaredNorm();
-    const int c = block->images[o.image].camera;
+    const int c = block.images[o.image].camera;
     ++result->cameras[c].observations;
     camera_v2[c] += r.v.squaredNorm();
     if (r.flagged) {
@@ -904,7 +992,7 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       s.rms_normalized = std::sqrt(image_n2[j] / (2.0 * s.observations));
     }
   }
-  for (size_t c = 0; c < block->cameras.size(); ++c) {
+  for (size_t c = 0; c < block.cameras.size(); ++c) {
     if (result->cameras[c].observations > 0) {
       result->cameras[c].rms = std::sqrt(camera_v2[c] / (2.0 * result->cameras[c].observations));
     }
@@ -913,57 +1001,66 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
     return result->observations[a].normalized.cwiseAbs().maxCoeff() >
            result->observations[b].normalized.cwiseAbs().maxCoeff();
   });
+}
 
-  // Check points.
+// RMSE and largest |Δ| per axis of the check points (adjusted − reference).
+void CheckPointStatistics(const Block& block, const ProblemSetup& setup, AdjustResult* result) {
   double ex = 0, ey = 0, ez = 0;
-  for (int i = 0; i < num_points; ++i) {
-    const ObjectPoint& p = block->points[i];
-    if (p.kind != PointKind::kCheck || !in_problem[i]) continue;
+  CheckPointStats& c = result->check_points;
+  for (size_t i = 0; i < block.points.size(); ++i) {
+    const ObjectPoint& p = block.points[i];
+    if (p.kind != PointKind::kCheck || !setup.in_problem[i]) continue;
     const Eigen::Vector3d e = p.Xbar - p.reference;
     ex += e[0] * e[0];
     ey += e[1] * e[1];
     ez += e[2] * e[2];
-    CheckPointStats& c = result->check_points;
     c.max_abs_x = std::max(c.max_abs_x, std::abs(e[0]));
     c.max_abs_y = std::max(c.max_abs_y, std::abs(e[1]));
     c.max_abs_z = std::max(c.max_abs_z, std::abs(e[2]));
     ++c.count;
   }
-  if (result->check_points.count > 0) {
-    const double n = result->check_points.count;
-    result->check_points.rmse_x = std::sqrt(ex / n);
-    result->check_points.rmse_y = std::sqrt(ey / n);
-    result->check_points.rmse_z = std::sqrt(ez / n);
+  if (c.count > 0) {
+    c.rmse_x = std::sqrt(ex / c.count);
+    c.rmse_y = std::sqrt(ey / c.count);
+    c.rmse_z = std::sqrt(ez / c.count);
   }
+}
 
-  // Tables at the solution.
+// Segment tables at the solution, per image.
+void TablesAtSolution(bool universal, const TableRefresh& tables, int num_images,
+                      AdjustResult* result) {
+  result->table_builds = tables.builds();
+  result->table_refreshes = tables.refreshes();
   for (int j = 0; j < num_images; ++j) {
     result->segments.push_back(universal ? tables.table(j).num_segments() : 0);
     result->table_max_error.push_back(universal ? tables.table(j).stats().max_error : 0.0);
     result->evaluation.push_back(universal ? tables.choice(j) : models::EvaluationChoice{});
   }
+}
 
-  // Precision. Never 0 for an undetermined unknown: NaN until the covariance
-  // gives it; fixed ones are known (0).
+// Never σ 0 for an undetermined unknown: NaN until the precision gives it;
+// fixed ones are known (0). Lists the camera- and block-scope parameters and
+// the free image-scope parameters beyond the centre and rotation, with where
+// each image parameter sits (block, index).
+ImageParamAt StartSigmas(const Block& block, ParameterSpace* space, AdjustResult* result) {
   const double unknown = std::numeric_limits<double>::quiet_NaN();
-  result->point_sigma.assign(num_points, Eigen::Vector3d::Constant(unknown));
-  result->image_position_sigma.assign(num_images, Eigen::Vector3d::Constant(unknown));
-  result->image_rotation_sigma.assign(num_images, Eigen::Vector3d::Constant(unknown));
-  SetFixedSigmasToZero(*block, space, result);
-  // image_params: where each entry sits (block, index), for its σ below.
-  std::vector<std::pair<const ParameterBlock*, size_t>> image_param_at;
-  for (ParameterBlock& pb : space.blocks()) {
+  result->point_sigma.assign(block.points.size(), Eigen::Vector3d::Constant(unknown));
+  result->image_position_sigma.assign(block.images.size(), Eigen::Vector3d::Constant(unknown));
+  result->image_rotation_sigma.assign(block.images.size(), Eigen::Vector3d::Constant(unknown));
+  SetFixedSigmasToZero(block, *space, result);
+  ImageParamAt image_param_at;
+  for (ParameterBlock& pb : space->blocks()) {
     for (size_t i = 0; i < pb.values.size(); ++i) {
       if (pb.param_scopes[i] == models::ParamScope::kImage) {
         if (!pb.free[i] || pb.QuaternionAt(static_cast<int>(i)) >= 0 || pb.owner < 0) continue;
-        const models::ImageChain& chain = block->images[pb.owner].chain;
+        const models::ImageChain& chain = block.images[pb.owner].chain;
         bool centre = false;
         for (const auto& [p, d_eye] : PositionParams(chain)) {
           centre = centre || chain.F().model->params_info()[p].name == pb.param_names[i];
         }
         if (centre) continue;
         result->image_params.push_back(
-            {block->images[pb.owner].id, pb.param_names[i], pb.values[i], unknown, true});
+            {block.images[pb.owner].id, pb.param_names[i], pb.values[i], unknown, true});
         image_param_at.push_back({&pb, i});
         continue;
       }
@@ -971,83 +1068,80 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
           {pb.name, pb.param_names[i], pb.values[i], pb.free[i] ? unknown : 0.0, pb.free[i]});
     }
   }
+  return image_param_at;
+}
+
+}  // namespace
+
+bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, std::string* error) {
+  if (!options.Check(error)) return false;
+  *result = AdjustResult{};
+  result->residual = options.residual;
+  result->loss = options.loss;
+  const int num_images = static_cast<int>(block->images.size());
+  if (num_images == 0 || block->observations.empty()) {
+    *error = "nothing to adjust: the block has no images or no image observations";
+    return false;
+  }
+  ProblemSetup setup;
+  if (!DeterminedPoints(*block, &setup.determined, error)) return false;
+  if (!CheckStartValues(*block, &result->warnings, error)) return false;
+  ParameterSpace space;
+  if (!ParameterSpace::Build(*block, &space, error)) return false;
+  result->datum = FixDatum(options, *block, setup.determined, &space, &setup.minimal_constraints);
+  if (!ObservationsProjectAtStart(block, space, error)) return false;
+
+  // The unknowns: corrections δ to the start values, scaled so that each
+  // moves the whitened residuals by about one unit (ParameterBlock).
+  const std::vector<std::vector<double>> scales = ParameterScales(*block, space);
+  for (size_t b = 0; b < space.blocks().size(); ++b) space.blocks()[b].StartCorrections(scales[b]);
+  const bool universal = options.residual == ResidualKind::kUniversal;
+  std::vector<ResidualLayout> layouts;
+  for (int j = 0; j < num_images; ++j) layouts.push_back(LayoutFor(space, j, space.blocks()));
+  TableRefresh tables(block, &space, universal);
+  // How each image's residuals take their parameter Jacobian: the table
+  // choice times that.
+  for (int j = 0; j < num_images; ++j) {
+    tables.set_u_fixed(j, UniversalResidual::UFixedFor(block->images[j].chain, layouts[j]));
+  }
+  if (!tables.Initialise(error)) return false;
+
+  ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = &tables;
+  ceres::Problem problem(problem_options);
+  // Blocks enter the problem with the residuals that use them: a block no
+  // observation or prior reaches is not an unknown.
+  setup.used_block.assign(space.blocks().size(), false);
+  setup.in_problem.assign(block->points.size(), false);
+  setup.image_residual.assign(block->observations.size(), nullptr);
+  AddImageResiduals(options, block, &space, layouts, &tables, &problem, &setup);
+  if (!AddControlAndPriors(block, &space, &problem, &setup, error)) return false;
+  CountRedundancy(*block, space, setup, result);
+
+  ceres::Solver::Options solver;
+  if (!SolverOptionsFor(options, block, &space, setup, &solver, error)) return false;
+  StickyCallback sticky(&tables);
+  if (universal) solver.callbacks.push_back(&sticky);
+  const auto start = std::chrono::steady_clock::now();
+  ceres::Solve(solver, &problem, &result->summary);
+  result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!SolveStayedFinite(*block, result->summary, error)) return false;
+  // The state at the solution (Ceres' last evaluation may have been a
+  // rejected trial point): parameters, chains and tables.
+  tables.PrepareForEvaluation(/*evaluate_jacobians=*/false, /*new_evaluation_point=*/true);
+
+  ResidualsAtSolution(options, *block, space, setup, result);
+  ImageAndCameraStats(*block, result);
+  CheckPointStatistics(*block, setup, result);
+  TablesAtSolution(universal, tables, num_images, result);
+  const ImageParamAt image_param_at = StartSigmas(*block, &space, result);
   if (options.compute_covariance && result->IsSolutionUsable()) {
-    ceres::Covariance::Options cov_options;
-    cov_options.algorithm_type = ceres::SPARSE_QR;
-    cov_options.num_threads = solver.num_threads;
-    ceres::Covariance covariance(cov_options);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (int i = 0; i < num_points; ++i) {
-      if (in_problem[i]) pairs.push_back({block->points[i].Xbar.data(), block->points[i].Xbar.data()});
-    }
-    for (size_t b = 0; b < space.blocks().size(); ++b) {
-      if (used_block[b]) pairs.push_back({space.blocks()[b].delta.data(), space.blocks()[b].delta.data()});
-    }
-    const double s0 = result->sigma0 > 0.0 ? result->sigma0 : 1.0;
-    if (covariance.Compute(pairs, &problem)) {
-      result->covariance_ok = true;
-      result->covariance_message = "a-posteriori: sigma0 * sqrt(q), q from ceres::Covariance (SPARSE_QR)";
-      for (int i = 0; i < num_points; ++i) {
-        if (!in_problem[i]) continue;
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C;
-        covariance.GetCovarianceBlock(block->points[i].Xbar.data(), block->points[i].Xbar.data(), C.data());
-        result->point_sigma[i] = s0 * C.diagonal().cwiseMax(0.0).cwiseSqrt();
-      }
-      std::map<const ParameterBlock*, std::vector<double>> block_sigma;
-      for (size_t bi = 0; bi < space.blocks().size(); ++bi) {
-        ParameterBlock& pb = space.blocks()[bi];
-        if (!used_block[bi]) continue;
-        const int n = static_cast<int>(pb.values.size());
-        const int m = static_cast<int>(pb.delta.size());
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Cd(m, m);
-        covariance.GetCovarianceBlock(pb.delta.data(), pb.delta.data(), Cd.data());
-        // Of the parameters: P·C_δ·Pᵀ with P = ∂values/∂δ.
-        const Eigen::MatrixXd P = pb.CorrectionJacobian();
-        const Eigen::MatrixXd C = P * Cd * P.transpose();
-        std::vector<double> sig(n);
-        for (int i = 0; i < n; ++i) {
-          sig[i] = pb.free[i] && pb.QuaternionAt(i) < 0 ? s0 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
-        }
-        block_sigma[&pb] = sig;
-        if (pb.scope != models::ParamScope::kImage || pb.owner < 0) continue;
-        // σ of the projection centre: E·C·Eᵀ with E = ∂eye/∂(this block).
-        {
-          const models::ImageChain& chain = block->images[pb.owner].chain;
-          const ColumnMap& map = space.columns(pb.owner);
-          Eigen::Matrix<double, 3, Eigen::Dynamic> E = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, n);
-          for (const auto& [p, d_eye] : PositionParams(chain)) {
-            if (map.block[chain.F_offset() + p] == static_cast<int>(bi)) {
-              E.col(map.index[chain.F_offset() + p]) += d_eye;
-            }
-          }
-          const Eigen::Matrix3d C_eye = E * C * E.transpose();
-          result->image_position_sigma[pb.owner] = s0 * C_eye.diagonal().cwiseMax(0.0).cwiseSqrt();
-        }
-        // The rotation: ω φ κ from the covariance of its corrections.
-        for (size_t run = 0; run < pb.quaternion_offsets.size(); ++run) {
-          const int o = pb.quaternion_offsets[run];
-          const int t = pb.tangent_index[o];
-          if (t < 0) continue;
-          result->image_rotation_sigma[pb.owner] =
-              s0 * RotationSigma(pb, static_cast<int>(run), Cd.block(t, t, 3, 3));
-        }
-      }
-      for (size_t k = 0; k < result->image_params.size(); ++k) {
-        auto it = block_sigma.find(image_param_at[k].first);
-        if (it != block_sigma.end()) result->image_params[k].sigma = it->second[image_param_at[k].second];
-      }
-      for (ParamEstimate& e : result->camera_params) {
-        for (const auto& [pb, sig] : block_sigma) {
-          if (pb->name != e.block) continue;
-          for (size_t i = 0; i < pb->param_names.size(); ++i) {
-            if (pb->param_names[i] == e.name) e.sigma = sig[i];
-          }
-        }
-      }
-    } else {
-      result->covariance_message = "ceres::Covariance failed: the normal matrix is rank deficient "
-                                   "(datum defect or undetermined parameters)";
-    }
+    const auto precision_start = std::chrono::steady_clock::now();
+    PrecisionAtSolution(options, *block, &space, &problem, setup.in_problem, setup.used_block,
+                        solver.num_threads, image_param_at, setup, result);
+    result->precision_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - precision_start).count() -
+        result->reliability.seconds;
   } else if (!options.compute_covariance) {
     result->covariance_message = "not computed (--covariance=false)";
   }
@@ -1058,6 +1152,79 @@ bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, st
       result->image_rotation_sigma[j].setConstant(std::numeric_limits<double>::quiet_NaN());
     }
   }
+  return true;
+}
+
+bool AdjustWithSnooping(const AdjustOptions& options, Block* block, AdjustResult* result,
+                        std::string* error) {
+  std::vector<AdjustResult::Removal> removed;
+  for (int round = 0;; ++round) {
+    if (!AdjustWithVarianceComponents(options, block, result, error)) return false;
+    const ReliabilitySummary& rs = result->reliability;
+    if (!options.snooping_iterate || !rs.computed || rs.snooped.empty() ||
+        round >= options.max_snooping_removals || !result->IsSolutionUsable()) {
+      break;
+    }
+    const int k = rs.snooped.front();  // the largest |w|
+    const Observation& o = block->observations[k];
+    removed.push_back({block->images[o.image].id, block->points[o.point].id,
+                       result->observations[k].w.cwiseAbs().maxCoeff()});
+    block->observations.erase(block->observations.begin() + k);
+  }
+  result->snooping_removed = removed;
+  return true;
+}
+
+namespace {
+
+// Multiplies the a-priori σ's of every group by its factor (groups named as
+// VarianceComponentsAtSolution names them).
+void ScaleGroupSigmas(const std::vector<AdjustResult::VarianceComponent>& groups, Block* block) {
+  for (const AdjustResult::VarianceComponent& g : groups) {
+    const double f = g.sigma_factor;
+    for (size_t c = 0; c < block->cameras.size(); ++c) {
+      if (g.group != "image coordinates of camera " + block->cameras[c].id) continue;
+      for (Observation& o : block->observations) {
+        if (block->images[o.image].camera == static_cast<int>(c)) o.sigma *= f;
+      }
+    }
+    if (g.group == "control") {
+      for (ObjectPoint& p : block->points) {
+        if (p.kind == PointKind::kControl) p.sigma *= f;
+      }
+    } else if (g.group == "parameter priors (GNSS)") {
+      for (ParamPrior& p : block->param_priors) p.sigma *= f;
+    } else if (g.group == "attitude priors") {
+      for (AttitudePrior& p : block->attitude_priors) p.sigma *= f;
+    }
+  }
+}
+
+}  // namespace
+
+bool AdjustWithVarianceComponents(const AdjustOptions& options, Block* block, AdjustResult* result,
+                                  std::string* error) {
+  std::map<std::string, double> total;
+  int iterations = 0;
+  for (;;) {
+    if (!Adjust(options, block, result, error)) return false;
+    if (!options.variance_components || !result->reliability.computed) break;
+    bool converged = true;
+    for (const AdjustResult::VarianceComponent& g : result->variance_components) {
+      converged = converged && std::abs(g.sigma_factor - 1.0) < 1e-3;
+    }
+    if (converged || iterations >= 30) break;
+    for (const AdjustResult::VarianceComponent& g : result->variance_components) {
+      total.emplace(g.group, 1.0).first->second *= g.sigma_factor;
+    }
+    ScaleGroupSigmas(result->variance_components, block);
+    ++iterations;
+  }
+  for (AdjustResult::VarianceComponent& g : result->variance_components) {
+    const auto it = total.find(g.group);
+    g.sigma_factor *= it == total.end() ? 1.0 : it->second;
+  }
+  result->variance_component_iterations = iterations;
   return true;
 }
 

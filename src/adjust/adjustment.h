@@ -22,10 +22,13 @@
 #ifndef UNIAT_ADJUST_ADJUSTMENT_H_
 #define UNIAT_ADJUST_ADJUSTMENT_H_
 
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <ceres/problem.h>
 #include <ceres/solver.h>
 
 #include "adjust/block.h"
@@ -60,6 +63,30 @@ struct AdjustOptions {
   double parameter_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   bool automatic_datum = true;   // minimal constraints for a free network
+  // A free network's precision in the inner-constraint datum: the points'
+  // covariance S-transformed to minimum trace over `datum_points` (point
+  // ids; empty: every point); the solution itself and the images' σ keep
+  // the minimal constraints. False: the minimal-constraint datum throughout.
+  bool inner_constraints = true;
+  std::vector<std::string> datum_points;
+  // Data snooping (Baarda): the two-sided level α0 of the test of each
+  // normalized residual and the power β0 the minimal detectable blunders
+  // are computed for; the global test of σ0 at level alpha_global.
+  double alpha0 = 0.001;
+  double beta0 = 0.80;
+  double alpha_global = 0.05;
+  // Iterated data snooping (AdjustWithSnooping): at most this many removals.
+  bool snooping_iterate = false;
+  // Variance components per observation group, Förstner's iterated
+  // estimator (AdjustWithVarianceComponents).
+  bool variance_components = false;
+  int max_snooping_removals = 1000;
+  // Called at the solution, before the precision, with the Ceres problem and
+  // the unknowns in the precision's order (points, then the other blocks):
+  // tests compute reference covariances on it.
+  std::function<void(ceres::Problem*, const std::vector<double*>& points,
+                     const std::vector<double*>& others)>
+      at_solution;
 
   bool Check(std::string* error) const;
 };
@@ -69,6 +96,44 @@ struct ObservationResult {
   Eigen::Vector2d normalized = Eigen::Vector2d::Zero();  // v / σ
   bool flagged = false;
   bool valid = true;  // false if it no longer projects
+  // Reliability (with the precision; NaN without it): redundancy numbers
+  // r = diag(Q_vv P) of the 2×2 block, normalized residuals
+  // w = v/(σ·sqrt(r)) with σ a priori, minimal detectable blunders
+  // ∇0 = σ·δ0/sqrt(r) (observed units) and the external reliability factor
+  // δ̄0 = δ0·sqrt((1 − r)/r) (the blunder's effect on the unknowns, in σ's).
+  Eigen::Vector2d r = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector2d w = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector2d mdb = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector2d external = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  bool snooped = false;  // max |w| above the critical value of α0
+};
+
+// The block's reliability figures (Baarda, Förstner).
+struct ReliabilitySummary {
+  bool computed = false;
+  double alpha0 = 0.001, beta0 = 0.80;
+  double critical_w = 0.0;  // Φ⁻¹(1 − α0/2)
+  double delta0 = 0.0;      // Φ⁻¹(1 − α0/2) + Φ⁻¹(β0)
+  // Global test: vᵀPv against χ² with the redundancy, one-sided at
+  // alpha_global (H0: σ0 = 1, the a-priori σ's hold).
+  double alpha_global = 0.05;
+  // Iterated data snooping (AdjustWithSnooping): at most this many removals.
+  bool snooping_iterate = false;
+  // Variance components per observation group, Förstner's iterated
+  // estimator (AdjustWithVarianceComponents).
+  bool variance_components = false;
+  int max_snooping_removals = 1000;
+  double chi2 = 0.0, chi2_critical = 0.0;
+  bool global_test_passed = false;
+  double sum_redundancy = 0.0;  // Σ r_i over every observation (= redundancy)
+  int flagged = 0;              // image observations with max |w| above critical_w
+  std::vector<int> snooped;     // their indices, largest |w| first
+  double max_abs_w = 0.0;
+  int max_abs_w_observation = -1;
+  double min_redundancy_number = 0.0;  // over image coordinates
+  double mdb_max = 0.0;                // largest ∇0 of an image coordinate (observed units)
+  double external_max = 0.0;           // largest δ̄0
+  double seconds = 0.0;
 };
 
 struct ImageStats {
@@ -91,7 +156,7 @@ struct ParamEstimate {
   std::string block;  // parameter block name
   std::string name;
   double value = 0.0;
-  double sigma = 0.0;  // 0 when fixed or when covariance was not computed
+  double sigma = 0.0;  // 0 when fixed; NaN when free and not determined or not computed
   bool free = false;
 };
 
@@ -139,6 +204,27 @@ struct AdjustResult {
   // Doubts about the start values (plausibility.h), one line each.
   std::vector<std::string> warnings;
   double seconds = 0.0;  // wall time of the solve
+  double precision_seconds = 0.0;  // wall time of the precision (σ of every unknown)
+  ReliabilitySummary reliability;
+  // Iterated data snooping: the image observations removed, in order.
+  struct Removal {
+    std::string image, point;
+    double w = 0.0;  // its largest |w| when it was removed
+  };
+  std::vector<Removal> snooping_removed;
+  // Per observation group (the image coordinates of each camera, control,
+  // parameter priors (GNSS), attitude priors): vᵀPv, Σ r, and σ̂ = the factor
+  // on the group's a-priori σ (iterated: the product over the iterations;
+  // 1 for a group with Σ r < 1, which has no estimable component).
+  struct VarianceComponent {
+    std::string group;
+    int observations = 0;  // scalar observations
+    double vPv = 0.0;
+    double redundancy = 0.0;  // Σ r_i of the group
+    double sigma_factor = 1.0;
+  };
+  std::vector<VarianceComponent> variance_components;
+  int variance_component_iterations = 0;
 
   bool IsSolutionUsable() const { return summary.IsSolutionUsable(); }
 };
@@ -147,6 +233,22 @@ struct AdjustResult {
 // adjusted values). Returns false with *error on input the adjustment cannot
 // start from (an observation that does not project, nothing to adjust, ...).
 bool Adjust(const AdjustOptions& options, Block* block, AdjustResult* result, std::string* error);
+
+// Adjust, then, with options.snooping_iterate, data snooping iterated (Baarda):
+// while an image observation's |w| exceeds the critical value, removes the
+// one with the largest |w| from block->observations, re-adjusts from the
+// solution reached, and repeats; result->snooping_removed lists them in
+// order. Without the reliability (no precision) nothing is removed.
+bool AdjustWithSnooping(const AdjustOptions& options, Block* block, AdjustResult* result,
+                        std::string* error);
+
+// Adjust with options.variance_components: Förstner's iterated estimator,
+// σ̂_g² = v_gᵀP_g v_g / r_g per group g, the group's σ's scaled by σ̂_g and
+// the block re-adjusted, until every σ̂_g is within 1e-3 of 1 (at most 30
+// times); the block keeps the scaled σ's. result->variance_components
+// gives each group's total factor.
+bool AdjustWithVarianceComponents(const AdjustOptions& options, Block* block, AdjustResult* result,
+                                  std::string* error);
 
 // Per image: whether its universal residuals take the parameter Jacobian
 // from F alone at a segment's x ≈ U(X̄) (UniversalResidual::UFixedFor its

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 #include "io/json_document.h"
@@ -122,6 +123,23 @@ void CheckKeys(const JsonDocument& doc, const json& obj, const std::string& ptr,
       doc.Fail(ptr + "/" + it.key(), "unknown " + what + " key \"" + it.key() + "\" (known: " + list + ")");
     }
   }
+}
+
+// Whether points can fix a similarity datum (inner constraints): at least
+// three, not all on one line (relative to their extent).
+bool FixesASimilarity(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 3) return false;
+  const Eigen::Vector3d& a = points[0];
+  size_t far = 0;
+  for (size_t i = 1; i < points.size(); ++i) {
+    if ((points[i] - a).norm() > (points[far] - a).norm()) far = i;
+  }
+  const double length = (points[far] - a).norm();
+  if (!(length > 0.0)) return false;
+  const Eigen::Vector3d axis = (points[far] - a) / length;
+  double off = 0.0;
+  for (const Eigen::Vector3d& p : points) off = std::max(off, (p - a).cross(axis).norm());
+  return off > 1e-6 * length;
 }
 
 std::vector<std::string> StringList(const JsonDocument& doc, const json& obj,
@@ -1108,15 +1126,40 @@ Project ProjectFromDocument(const JsonDocument& doc, const models::ModelRegistry
         const double v = Number(doc, it.value(), ptr, key);
         if (!(v > 0.0)) doc.Fail(ptr, "\"" + key + "\" must be > 0 (units of sigma)");
         (key == "robust_scale" ? o.loss_scale : o.flag_threshold) = v;
+      } else if (key == "alpha0" || key == "beta0" || key == "alpha_global") {
+        const double v = Number(doc, it.value(), ptr, key);
+        if (!(v > 0.0 && v < 1.0)) doc.Fail(ptr, "\"" + key + "\" must be in (0, 1)");
+        (key == "alpha0" ? o.alpha0 : key == "beta0" ? o.beta0 : o.alpha_global) = v;
       } else if (key == "num_iterations" || key == "num_threads") {
         if (!it.value().is_number_integer() || it.value().get<int64_t>() < 0 ||
             it.value().get<int64_t>() > 1000000) {
           doc.Fail(ptr, "\"" + key + "\" must be an integer in [0, 1000000]");
         }
         (key == "num_iterations" ? o.num_iterations : o.num_threads) = it.value().get<int>();
+      } else if (key == "variance_components") {
+        if (!it.value().is_boolean()) doc.Fail(ptr, "\"variance_components\" must be true or false");
+        o.variance_components = it.value().get<bool>();
       } else if (key == "covariance") {
         if (!it.value().is_boolean()) doc.Fail(ptr, "\"covariance\" must be true or false");
         o.compute_covariance = it.value().get<bool>();
+      } else if (key == "datum") {
+        const std::string d = text();
+        if (d != "inner-constraints" && d != "minimal-constraints") {
+          doc.Fail(ptr, "datum must be inner-constraints or minimal-constraints, not '" + d + "'");
+        }
+        o.inner_constraints = d == "inner-constraints";
+      } else if (key == "datum_points") {
+        o.datum_points = StringList(doc, a, "/adjustment", "datum_points");
+        std::vector<Eigen::Vector3d> at;
+        for (const std::string& id : o.datum_points) {
+          const auto p = std::find_if(block.points.begin(), block.points.end(),
+                                      [&](const adjust::ObjectPoint& q) { return q.id == id; });
+          if (p == block.points.end()) doc.Fail(ptr, "datum_points: unknown point '" + id + "'");
+          at.push_back(p->Xbar);
+        }
+        if (!FixesASimilarity(at)) {
+          doc.Fail(ptr, "datum_points cannot fix the datum: they need at least 3 points not on one line");
+        }
       } else if (key == "fixed_images") {
         for (const std::string& id : StringList(doc, a, "/adjustment", "fixed_images")) {
           auto im = image_index.find(id);

@@ -1,9 +1,12 @@
 #include "io/report.h"
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -187,8 +190,96 @@ nlohmann::json ReferenceJson(const Project& project) {
           {"error", d.error}};
 }
 
+std::vector<PointGeometry> PointRayGeometry(const adjust::Block& block, const adjust::AdjustResult& r) {
+  std::vector<std::vector<Eigen::Vector3d>> rays(block.points.size());
+  std::vector<Eigen::Vector3d> centre(block.images.size());
+  for (size_t j = 0; j < block.images.size(); ++j) centre[j] = adjust::ObjectCentre(block.images[j]);
+  for (size_t k = 0; k < block.observations.size(); ++k) {
+    if (k >= r.observations.size() || !r.observations[k].valid) continue;
+    const adjust::Observation& o = block.observations[k];
+    const Eigen::Vector3d d = centre[o.image] - block.points[o.point].Xbar;
+    rays[o.point].push_back(d.allFinite() && d.norm() > 0.0 ? d.normalized() : Eigen::Vector3d::Zero());
+  }
+  std::vector<PointGeometry> out(block.points.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    out[i].rays = static_cast<int>(rays[i].size());
+    double min_cos = 1.0;
+    for (size_t a = 0; a < rays[i].size(); ++a) {
+      for (size_t b = a + 1; b < rays[i].size(); ++b) {
+        if (rays[i][a].isZero() || rays[i][b].isZero()) continue;
+        min_cos = std::min(min_cos, rays[i][a].dot(rays[i][b]));
+      }
+    }
+    out[i].max_angle = std::acos(std::max(-1.0, std::min(1.0, min_cos)));
+  }
+  return out;
+}
+
+namespace {
+
+nlohmann::json CheckPointsJson(const adjust::Block& block, const adjust::AdjustResult& r) {
+  using nlohmann::json;
+  json list = json::array();
+  double sum3 = 0.0;
+  for (const adjust::ObjectPoint& p : block.points) {
+    if (p.kind != adjust::PointKind::kCheck) continue;
+    const Eigen::Vector3d e = p.Xbar - p.reference;
+    list.push_back({{"id", p.id}, {"dx", e[0]}, {"dy", e[1]}, {"dz", e[2]}});
+  }
+  const adjust::CheckPointStats& c = r.check_points;
+  sum3 = c.rmse_x * c.rmse_x + c.rmse_y * c.rmse_y + c.rmse_z * c.rmse_z;
+  return json{{"count", c.count},       {"rmse_x", c.rmse_x}, {"rmse_y", c.rmse_y},
+              {"rmse_z", c.rmse_z},     {"rmse_3d", std::sqrt(sum3)},
+              {"points", list}};
+}
+
+nlohmann::json ReliabilityJson(const adjust::Block& block, const adjust::AdjustResult& r) {
+  using nlohmann::json;
+  const adjust::ReliabilitySummary& rs = r.reliability;
+  if (!rs.computed) return json{{"computed", false}};
+  json snooped = json::array();
+  for (int k : rs.snooped) {
+    const adjust::Observation& o = block.observations[k];
+    const adjust::ObservationResult& v = r.observations[k];
+    snooped.push_back({{"image", block.images[o.image].id}, {"point", block.points[o.point].id},
+                       {"w_x", v.w[0]}, {"w_y", v.w[1]}, {"r_x", v.r[0]}, {"r_y", v.r[1]}});
+  }
+  json removed = json::array();
+  for (const adjust::AdjustResult::Removal& m : r.snooping_removed) {
+    removed.push_back({{"image", m.image}, {"point", m.point}, {"abs_w", m.w}});
+  }
+  json components = json::array();
+  for (const adjust::AdjustResult::VarianceComponent& g : r.variance_components) {
+    components.push_back({{"group", g.group}, {"observations", g.observations}, {"vPv", g.vPv},
+                          {"redundancy", g.redundancy},
+                          {"redundancy_share", r.redundancy > 0 ? g.redundancy / r.redundancy : 0.0},
+                          {"sigma_factor", g.sigma_factor}});
+  }
+  return json{{"computed", true},
+              {"removed", removed},
+              {"variance_components", components},
+              {"variance_component_iterations", r.variance_component_iterations},
+              {"alpha0", rs.alpha0},
+              {"beta0", rs.beta0},
+              {"critical_w", rs.critical_w},
+              {"delta0", rs.delta0},
+              {"global_test",
+               {{"chi2", rs.chi2}, {"dof", r.redundancy}, {"alpha", rs.alpha_global},
+                {"critical", rs.chi2_critical}, {"passed", rs.global_test_passed}}},
+              {"sum_redundancy_numbers", rs.sum_redundancy},
+              {"flagged", rs.flagged},
+              {"snooped", snooped},
+              {"max_abs_w", rs.max_abs_w},
+              {"min_redundancy_number", rs.min_redundancy_number},
+              {"mdb_max", rs.mdb_max},
+              {"external_max", rs.external_max},
+              {"seconds", rs.seconds}};
+}
+
+}  // namespace
+
 nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
-                          const adjust::AdjustResult& r) {
+                          const adjust::AdjustResult& r, const RunTiming& timing) {
   using nlohmann::json;
   const adjust::Block& block = project.block;
   json images = json::array();
@@ -248,11 +339,15 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
       {"seconds", r.seconds},
       {"rms_image_residual", r.rms_image_residual},
       {"unit", block.cameras.empty() ? "" : block.cameras[0].unit},
-      {"check_points",
-       {{"count", r.check_points.count},
-        {"rmse_x", r.check_points.rmse_x},
-        {"rmse_y", r.check_points.rmse_y},
-        {"rmse_z", r.check_points.rmse_z}}},
+      {"rms_image_point_2d", std::sqrt(2.0) * r.rms_image_residual},
+      {"check_points", CheckPointsJson(block, r)},
+      {"reliability", ReliabilityJson(block, r)},
+      {"timing",
+       {{"read_s", timing.read_s},
+        {"solve_s", r.seconds},
+        {"precision_s", r.precision_seconds},
+        {"reliability_s", r.reliability.seconds},
+        {"write_s", timing.write_s}}},
       {"images", images},
       {"cameras", cameras},
       {"parameters", params},
@@ -271,6 +366,90 @@ nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& o
         {"num_threads", s.num_threads_used}}},
   };
 }
+
+namespace {
+
+// The reliability section: the block's figures, the worst observations by
+// |w|, and per image its smallest redundancy number and largest ∇0.
+std::string ReliabilityMarkdown(const adjust::Block& block, const adjust::AdjustResult& r,
+                                const std::string& unit) {
+  std::ostringstream md;
+  md << std::setprecision(4);
+  const adjust::ReliabilitySummary& rs = r.reliability;
+  md << "## Reliability\n\n";
+  if (!rs.computed) {
+    md << "Not computed (it needs the precision: " << r.covariance_message << ").\n\n";
+    return md.str();
+  }
+  md << "| | |\n|---|---|\n"
+     << "| global test of σ0 (χ², " << r.redundancy << " degrees of freedom, α " << rs.alpha_global
+     << ") | vᵀPv " << rs.chi2 << (rs.global_test_passed ? " ≤ " : " > ") << rs.chi2_critical << ": "
+     << (rs.global_test_passed ? "passed" : "rejected") << " |\n"
+     << "| Σ redundancy numbers | " << rs.sum_redundancy << " (redundancy " << r.redundancy << ") |\n"
+     << "| data snooping: α0, β0, critical |w|, δ0 | " << rs.alpha0 << ", " << rs.beta0 << ", "
+     << rs.critical_w << ", " << rs.delta0 << " |\n"
+     << "| observations above the critical |w| | " << rs.flagged << " |\n"
+     << "| max |w| | " << rs.max_abs_w << " |\n"
+     << "| smallest redundancy number | " << rs.min_redundancy_number << " |\n"
+     << "| largest MDB ∇0 | " << rs.mdb_max << " " << unit << " |\n"
+     << "| largest external reliability δ̄0 | " << rs.external_max << " |\n\n";
+  md << "### Variance components per observation group"
+     << (r.variance_component_iterations > 0
+             ? " (Förstner, iterated " + std::to_string(r.variance_component_iterations) + " times; "
+               "σ̂ is the factor applied to the group's a-priori σ)"
+             : " (σ̂ = sqrt(vᵀPv / Σr), one adjustment)")
+     << "\n\n| group | observations | Σr | share of the redundancy | σ̂ |\n|---|---:|---:|---:|---:|\n";
+  for (const adjust::AdjustResult::VarianceComponent& g : r.variance_components) {
+    md << "| " << g.group << " | " << g.observations << " | " << g.redundancy << " | "
+       << (r.redundancy > 0 ? g.redundancy / r.redundancy : 0.0) << " | " << g.sigma_factor << " |\n";
+  }
+  md << "\n";
+  if (!r.snooping_removed.empty()) {
+    md << "### Removed by iterated data snooping, in order\n\n| # | image | point | |w| |\n"
+          "|---:|---|---|---:|\n";
+    for (size_t q = 0; q < r.snooping_removed.size(); ++q) {
+      const adjust::AdjustResult::Removal& m = r.snooping_removed[q];
+      md << "| " << q + 1 << " | " << m.image << " | " << m.point << " | " << m.w << " |\n";
+    }
+    md << "\n";
+  }
+  std::vector<int> worst;
+  for (size_t k = 0; k < r.observations.size(); ++k) {
+    if (r.observations[k].valid && std::isfinite(r.observations[k].w.cwiseAbs().maxCoeff())) {
+      worst.push_back(static_cast<int>(k));
+    }
+  }
+  const auto abs_w = [&](int k) { return r.observations[k].w.cwiseAbs().maxCoeff(); };
+  const size_t shown = std::min<size_t>(10, worst.size());
+  std::partial_sort(worst.begin(), worst.begin() + shown, worst.end(),
+                    [&](int a, int b) { return abs_w(a) > abs_w(b); });
+  md << "### Worst observations\n\n| image | point | w_x | w_y | r_x | r_y | ∇0_x | ∇0_y |\n"
+        "|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (size_t q = 0; q < shown; ++q) {
+    const adjust::Observation& o = block.observations[worst[q]];
+    const adjust::ObservationResult& v = r.observations[worst[q]];
+    md << "| " << block.images[o.image].id << " | " << block.points[o.point].id << " | " << v.w[0]
+       << " | " << v.w[1] << " | " << v.r[0] << " | " << v.r[1] << " | " << v.mdb[0] << " | "
+       << v.mdb[1] << " |\n";
+  }
+  std::vector<double> min_r(block.images.size(), std::numeric_limits<double>::infinity());
+  std::vector<double> max_mdb(block.images.size(), 0.0);
+  for (size_t k = 0; k < r.observations.size(); ++k) {
+    const adjust::ObservationResult& v = r.observations[k];
+    if (!v.valid || !v.r.allFinite()) continue;
+    const int j = block.observations[k].image;
+    min_r[j] = std::min(min_r[j], v.r.minCoeff());
+    max_mdb[j] = std::max(max_mdb[j], v.mdb.maxCoeff());
+  }
+  md << "\n### Per image\n\n| image | smallest r | largest ∇0 (" << unit << ") |\n|---|---:|---:|\n";
+  for (size_t j = 0; j < block.images.size(); ++j) {
+    md << "| " << block.images[j].id << " | " << min_r[j] << " | " << max_mdb[j] << " |\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace
 
 std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,
                            const adjust::AdjustResult& r) {
@@ -292,11 +471,13 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
   md << "| observation equations / unknowns / redundancy | " << r.num_observations << " / "
      << r.num_unknowns << " / " << r.redundancy << " |\n";
   md << "| σ0 (a posteriori) | " << r.sigma0 << " |\n";
-  md << "| RMS image residual | " << r.rms_image_residual << " " << unit << " |\n";
+  md << "| RMS image residual | " << r.rms_image_residual << " " << unit << " per coordinate, "
+     << std::sqrt(2.0) * r.rms_image_residual << " " << unit << " per image point (2-D) |\n";
   md << "| initial → final cost (½Σr²) | " << r.summary.initial_cost << " → " << r.summary.final_cost << " |\n";
   md << "| iterations | " << static_cast<int>(r.summary.iterations.size()) - 1 << " ("
      << ceres::TerminationTypeToString(r.summary.termination_type) << ") |\n";
-  md << "| time | " << r.seconds << " s |\n";
+  md << "| time | solve " << r.seconds << " s, precision " << r.precision_seconds
+     << " s, reliability " << r.reliability.seconds << " s |\n";
   md << "| precision | " << r.covariance_message << " |\n";
   const std::vector<std::string> validity = RpcValidityWarnings(block);
   if (HasRpcImage(block)) {
@@ -345,6 +526,15 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
     md << "| " << r.check_points.count << " | " << r.check_points.rmse_x << " | " << r.check_points.rmse_y
        << " | " << r.check_points.rmse_z << " | " << r.check_points.max_abs_x << " | "
        << r.check_points.max_abs_y << " | " << r.check_points.max_abs_z << " |\n\n";
+    const adjust::CheckPointStats& c = r.check_points;
+    md << "3-D RMSE " << std::sqrt(c.rmse_x * c.rmse_x + c.rmse_y * c.rmse_y + c.rmse_z * c.rmse_z)
+       << ".\n\n| check point | ΔX | ΔY | ΔZ |\n|---|---:|---:|---:|\n";
+    for (const adjust::ObjectPoint& p : block.points) {
+      if (p.kind != adjust::PointKind::kCheck) continue;
+      const Eigen::Vector3d e = p.Xbar - p.reference;
+      md << "| " << p.id << " | " << e[0] << " | " << e[1] << " | " << e[2] << " |\n";
+    }
+    md << "\n";
   }
 
   md << "## Images\n\n| image | observations | RMS (" << unit
@@ -392,7 +582,8 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
          << std::setprecision(4) << " | " << p.sigma << " | " << e.unit << " |\n";
     }
   }
-  md << "\n## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";
+  md << "\n" << ReliabilityMarkdown(block, r, unit);
+  md << "## Flagged observations (|v/σ| > " << options.flag_threshold << ")\n\n";
   if (r.flagged.empty()) {
     md << "None.\n";
   } else {
@@ -410,8 +601,9 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
 
 std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Project& project,
                             const adjust::AdjustOptions& options,
-                            const adjust::AdjustResult& r) {
+                            const adjust::AdjustResult& r, double read_seconds) {
   namespace fs = std::filesystem;
+  const auto write_start = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) throw std::runtime_error(dir + ": cannot create the output folder");
@@ -459,12 +651,16 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
   }
   std::ostringstream points;
   points << std::setprecision(12);
-  points << "# uniat adjusted object points\n# id X Y Z sigma_X sigma_Y sigma_Z kind\n";
+  points << "# uniat adjusted object points (sigma in the datum: " << r.datum
+         << "); rays: image observations; max_angle: largest intersection angle (deg)\n"
+         << "# id X Y Z sigma_X sigma_Y sigma_Z kind rays max_angle\n";
+  const std::vector<PointGeometry> geometry = PointRayGeometry(block, r);
   for (size_t i = 0; i < block.points.size(); ++i) {
     const auto& p = block.points[i];
     points << p.id << " " << p.Xbar[0] << " " << p.Xbar[1] << " " << p.Xbar[2] << std::setprecision(6)
            << " " << r.point_sigma[i][0] << " " << r.point_sigma[i][1] << " " << r.point_sigma[i][2]
-           << " " << KindName(p.kind) << std::setprecision(12) << "\n";
+           << " " << KindName(p.kind) << " " << geometry[i].rays << " "
+           << geometry[i].max_angle * 180.0 / M_PI << std::setprecision(12) << "\n";
   }
   // In an object system other than cartesian (developed cylinder
   // coordinates, UTM): the points also in the cartesian system x = U(X̄) of
@@ -489,14 +685,16 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
   std::ostringstream residuals;
   residuals << std::setprecision(6);
   residuals << "# uniat image residuals v = observed - adjusted (observed units)\n"
-            << "# image point vx vy normalised flag   (normalised = max |v/sigma|)\n";
+            << "# image point vx vy normalised flag r_x r_y w_x w_y   (normalised = max |v/sigma|; "
+               "r: redundancy numbers, w = v/(sigma*sqrt(r)) with sigma a priori; nan without the "
+               "precision)\n";
   for (size_t k = 0; k < block.observations.size(); ++k) {
     const auto& o = block.observations[k];
     const auto& res = r.observations[k];
     if (!res.valid) continue;
     residuals << block.images[o.image].id << " " << block.points[o.point].id << " " << res.v[0] << " "
               << res.v[1] << " " << res.normalized.cwiseAbs().maxCoeff() << " " << (res.flagged ? 1 : 0)
-              << "\n";
+              << " " << res.r[0] << " " << res.r[1] << " " << res.w[0] << " " << res.w[1] << "\n";
   }
   WriteFileAtomically((fs::path(dir) / "images.txt").string(), images.str());
   WriteFileAtomically((fs::path(dir) / "points.txt").string(), points.str());
@@ -505,8 +703,11 @@ std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Pr
     WriteFileAtomically((fs::path(dir) / "points_cartesian.txt").string(), cartesian.str());
   }
   WriteFileAtomically((fs::path(dir) / "report.md").string(), ReportMarkdown(project, options, r));
+  RunTiming timing;
+  timing.read_s = read_seconds;
+  timing.write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   WriteFileAtomically((fs::path(dir) / "report.json").string(),
-                      ReportJson(project, options, r).dump(1) + "\n");
+                      ReportJson(project, options, r, timing).dump(1) + "\n");
   std::vector<std::string> written = {"report.md", "report.json", "images.txt", "points.txt",
                                       "residuals.txt"};
   if (cartesian_too) written.push_back("points_cartesian.txt");

@@ -9,8 +9,10 @@
 //                  observations, rms}], ...
 //   images.txt     id X0 Y0 Z0 omega phi kappa σX0 σY0 σZ0 σω σφ σκ
 //                  (angles in the project's unit)
-//   points.txt     id X Y Z σX σY σZ
-//   residuals.txt  image point vx vy normalised flag
+//   points.txt     id X Y Z σX σY σZ kind rays max_angle (σ in the datum
+//                  of the report; max_angle: largest intersection angle, deg)
+//   residuals.txt  image point vx vy normalised flag r_x r_y w_x w_y
+//                  (redundancy numbers, normalized residuals)
 //   points_cartesian.txt  id x y z kind: the points as x = U(X̄), written
 //                  when the object system is not cartesian (developed
 //                  cylinder coordinates, UTM, ...)
@@ -42,8 +44,14 @@ inline constexpr double kRpcValidityMargin = 0.1;
 std::vector<std::string> RpcValidityWarnings(const adjust::Block& block,
                                              double margin = kRpcValidityMargin);
 
+// Wall times of a run beyond the adjustment's own (report.json "timing").
+struct RunTiming {
+  double read_s = 0.0;   // reading the project
+  double write_s = 0.0;  // writing the output files before report.json
+};
+
 nlohmann::json ReportJson(const Project& project, const adjust::AdjustOptions& options,
-                          const adjust::AdjustResult& result);
+                          const adjust::AdjustResult& result, const RunTiming& timing = {});
 std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,
                            const adjust::AdjustResult& result);
 
@@ -52,7 +60,16 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
 // the files written (in `dir`).
 std::vector<std::string> WriteAdjustmentOutputs(const std::string& dir, const Project& project,
                             const adjust::AdjustOptions& options,
-                            const adjust::AdjustResult& result);
+                            const adjust::AdjustResult& result, double read_seconds = 0.0);
+
+// Per point: the rays (image observations at the solution) and the largest
+// angle between two of them (rad; 0 with fewer than two rays), from the
+// images' projection centres in the object system X̄.
+struct PointGeometry {
+  int rays = 0;
+  double max_angle = 0.0;
+};
+std::vector<PointGeometry> PointRayGeometry(const adjust::Block& block, const adjust::AdjustResult& result);
 
 }  // namespace uniat::io
 

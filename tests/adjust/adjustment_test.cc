@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include "sim/simulate.h"
@@ -478,6 +479,142 @@ TEST(Adjust, SigmaIsNaNNotZeroWhereThePrecisionIsNotDetermined) {
     }
   }
   EXPECT_GT(fixed, 0);
+}
+
+// The σ of every point against ceres::Covariance (SPARSE_QR) on the
+// adjustment's own problem at the solution, and the redundancy numbers
+// summing to the redundancy.
+TEST(Adjust, PrecisionEqualsCeresCovarianceAndRedundancyNumbersSumToTheRedundancy) {
+  FrameBlockOptions o = SmallBlock(31);
+  o.tie_points = 150;
+  SimulatedBlock sim = SimulateFrameBlock(o);
+  AdjustOptions options = Quiet();
+  std::vector<Eigen::Vector3d> reference;  // diag of ceres' covariance, per point
+  options.at_solution = [&](ceres::Problem* problem, const std::vector<double*>& points,
+                            const std::vector<double*>& others) {
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::SPARSE_QR;
+    ceres::Covariance covariance(cov_options);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (double* p : points) pairs.push_back({p, p});
+    ASSERT_TRUE(covariance.Compute(pairs, problem));
+    for (double* p : points) {
+      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C;
+      covariance.GetCovarianceBlock(p, p, C.data());
+      reference.push_back(C.diagonal());
+    }
+  };
+  AdjustResult r;
+  std::string error;
+  ASSERT_TRUE(Adjust(options, &sim.block, &r, &error)) << error;
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  int compared = 0;
+  for (size_t i = 0; i < sim.block.points.size(); ++i) {
+    if (!r.point_sigma[i].allFinite()) continue;
+    ASSERT_LT(static_cast<size_t>(compared), reference.size());
+    const Eigen::Vector3d expected = r.sigma0 * reference[compared].cwiseSqrt();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(r.point_sigma[i][a], expected[a], 1e-8 * expected[a]) << sim.block.points[i].id;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(static_cast<size_t>(compared), reference.size());
+  ASSERT_TRUE(r.reliability.computed);
+  EXPECT_NEAR(r.reliability.sum_redundancy, r.redundancy, 1e-6 * r.redundancy);
+  EXPECT_GT(r.reliability.min_redundancy_number, 0.0);
+  EXPECT_LT(r.reliability.min_redundancy_number, 1.0);
+  EXPECT_NEAR(r.reliability.delta0, 4.1321, 1e-4);
+  // The global test on a block with the a-priori σ's right.
+  EXPECT_TRUE(r.reliability.global_test_passed) << r.reliability.chi2 << " " << r.reliability.chi2_critical;
+}
+
+// Baarda: a blunder of 5 MDB on one image coordinate is flagged, and iterated
+// snooping removes it first; one of 0.5 MDB is not flagged.
+TEST(Adjust, SnoopingFindsAFiveMdbBlunderAndNotAHalfMdbOne) {
+  SimulatedBlock clean = SimulateFrameBlock(SmallBlock(32));
+  Block start = clean.block;
+  AdjustResult r0;
+  std::string error;
+  ASSERT_TRUE(Adjust(Quiet(), &clean.block, &r0, &error)) << error;
+  ASSERT_TRUE(r0.reliability.computed);
+  // An observation of good redundancy whose w is small without the blunder.
+  int k = -1;
+  for (size_t q = 0; q < r0.observations.size() && k < 0; ++q) {
+    const ObservationResult& v = r0.observations[q];
+    if (v.valid && v.r[0] > 0.5 && std::abs(v.w[0]) < 0.3) k = static_cast<int>(q);
+  }
+  ASSERT_GE(k, 0);
+  const double mdb = r0.observations[k].mdb[0];
+  EXPECT_NEAR(mdb, start.observations[k].sigma[0] * r0.reliability.delta0 / std::sqrt(r0.observations[k].r[0]),
+              1e-12 * mdb);
+
+  Block five = start;
+  five.observations[k].xp[0] += 5.0 * mdb;
+  AdjustOptions iterate = Quiet();
+  iterate.snooping_iterate = true;
+  AdjustResult r5;
+  ASSERT_TRUE(AdjustWithSnooping(iterate, &five, &r5, &error)) << error;
+  ASSERT_FALSE(r5.snooping_removed.empty());
+  EXPECT_EQ(r5.snooping_removed[0].image, start.images[start.observations[k].image].id);
+  EXPECT_EQ(r5.snooping_removed[0].point, start.points[start.observations[k].point].id);
+  EXPECT_GT(r5.snooping_removed[0].w, r0.reliability.critical_w);
+  EXPECT_TRUE(r5.reliability.snooped.empty());  // iterated until none is left
+
+  Block half = start;
+  half.observations[k].xp[0] += 0.5 * mdb;
+  AdjustResult rh;
+  ASSERT_TRUE(Adjust(Quiet(), &half, &rh, &error)) << error;
+  EXPECT_FALSE(rh.observations[k].snooped) << rh.observations[k].w.transpose();
+  EXPECT_LT(std::abs(rh.observations[k].w[0]), r0.reliability.critical_w);
+}
+
+// Förstner's iterated variance components recover a group whose a-priori σ
+// is 3× wrong: the image coordinates (σ 3× too large), and the GNSS centres
+// (σ 3× too small), each to ±10 %; the other groups stay near 1.
+TEST(Adjust, VarianceComponentsRecoverAGroupWhoseSigmaIsThreeTimesWrong) {
+  AdjustOptions options = Quiet();
+  options.variance_components = true;
+  {
+    SimulatedBlock sim = SimulateFrameBlock(SmallBlock(33));
+    for (Observation& o : sim.block.observations) o.sigma *= 3.0;
+    AdjustResult r;
+    std::string error;
+    ASSERT_TRUE(AdjustWithVarianceComponents(options, &sim.block, &r, &error)) << error;
+    ASSERT_FALSE(r.variance_components.empty());
+    EXPECT_GT(r.variance_component_iterations, 0);
+    for (const AdjustResult::VarianceComponent& g : r.variance_components) {
+      if (g.group.rfind("image coordinates", 0) == 0) {
+        EXPECT_NEAR(g.sigma_factor, 1.0 / 3.0, 0.1 / 3.0) << g.group;
+      }
+    }
+  }
+  {
+    FrameBlockOptions o = SmallBlock(34);
+    o.strips = 4;
+    o.images_per_strip = 10;
+    // GNSS coarser than the images determine the centres: nearly all of its
+    // 120 observations are redundant (r ~ 1), so σ̂ of the group is known to
+    // ~1/sqrt(2·120) = 6.5 %.
+    o.gnss_sigma_m = 0.5;
+    SimulatedBlock sim = SimulateFrameBlock(o);
+    for (ParamPrior& p : sim.block.param_priors) p.sigma /= 3.0;
+    AdjustResult r;
+    std::string error;
+    ASSERT_TRUE(AdjustWithVarianceComponents(options, &sim.block, &r, &error)) << error;
+    bool found = false;
+    double share = 0.0;
+    for (const AdjustResult::VarianceComponent& g : r.variance_components) {
+      share += g.redundancy / r.redundancy;
+      if (g.group == "parameter priors (GNSS)") {
+        found = true;
+        EXPECT_NEAR(g.sigma_factor, 3.0, 0.3) << g.redundancy << " of " << g.observations;
+      } else if (g.group.rfind("image coordinates", 0) == 0) {
+        EXPECT_NEAR(g.sigma_factor, 1.0, 0.1) << g.group;
+      }
+    }
+    EXPECT_TRUE(found);
+    EXPECT_NEAR(share, 1.0, 1e-6);
+  }
 }
 
 }  // namespace

@@ -1203,3 +1203,38 @@ TEST(ProjectModelData, RealDigitalGlobeImageAdjustedInUtm) {
 
 }  // namespace
 }  // namespace uniat::io
+
+namespace uniat::io {
+namespace {
+
+// The datum and the tests of the reliability: read, and refused at their
+// line when they cannot hold (an unknown datum point, datum points on one
+// line, a level outside (0, 1)).
+TEST_F(AdjustmentInputs, DatumAndSnoopingSettingsAreReadOrRefusedAtTheirLine) {
+  const std::string with = "\"covariance\": false,\n    \"datum\": \"inner-constraints\",\n"
+                           "    \"datum_points\": [\"A\", \"B\", \"G1\"],\n"
+                           "    \"alpha0\": 0.01, \"beta0\": 0.9, \"alpha_global\": 0.01,";
+  json_ = Edit(kJson, "\"covariance\": false,", with);
+  const Project p = Read();
+  EXPECT_TRUE(p.adjust_options.inner_constraints);
+  EXPECT_EQ(p.adjust_options.datum_points, (std::vector<std::string>{"A", "B", "G1"}));
+  EXPECT_EQ(p.adjust_options.alpha0, 0.01);
+  EXPECT_EQ(p.adjust_options.beta0, 0.9);
+  EXPECT_EQ(p.adjust_options.alpha_global, 0.01);
+
+  const std::string j = kJson;
+  auto edited = [&](const std::string& setting) {
+    return Edit(j, "\"covariance\": false,", "\"covariance\": false,\n    " + setting + ",");
+  };
+  EXPECT_TRUE(JsonFailsAt(edited("\"datum_points\": [\"A\", \"Z\", \"G1\"]"), "\"datum_points\"",
+                          "datum_points: unknown point 'Z'"));
+  EXPECT_TRUE(JsonFailsAt(edited("\"datum_points\": [\"A\", \"B\"]"), "\"datum_points\"",
+                          "datum_points cannot fix the datum"));
+  EXPECT_TRUE(JsonFailsAt(edited("\"datum\": \"outer\""), "\"datum\"",
+                          "datum must be inner-constraints or minimal-constraints"));
+  EXPECT_TRUE(JsonFailsAt(edited("\"alpha0\": 1.5"), "\"alpha0\"", "\"alpha0\" must be in (0, 1)"));
+  EXPECT_TRUE(JsonFailsAt(edited("\"beta0\": 0"), "\"beta0\"", "\"beta0\" must be in (0, 1)"));
+}
+
+}  // namespace
+}  // namespace uniat::io

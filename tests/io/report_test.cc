@@ -151,8 +151,36 @@ TEST_F(Adjusted, ReportJsonHasTheRequiredKeysWithTheResultsValues) {
   EXPECT_LT(r.summary.final_cost, r.summary.initial_cost);
   EXPECT_GT(r.rms_image_residual, 0.0);
   EXPECT_LT(r.rms_image_residual, 0.5);
-  // The file is ReportJson of the same inputs.
-  EXPECT_EQ(j, ReportJson(*project_, options_, r));
+  // Timing and reliability (issue 13): the adjustment's own figures.
+  const json& t = j["timing"];
+  for (const char* key : {"read_s", "solve_s", "precision_s", "reliability_s", "write_s"}) {
+    ASSERT_TRUE(t.contains(key)) << key;
+  }
+  EXPECT_EQ(t["solve_s"].get<double>(), r.seconds);
+  EXPECT_EQ(t["precision_s"].get<double>(), r.precision_seconds);
+  const json& rel = j["reliability"];
+  ASSERT_TRUE(rel["computed"].get<bool>());
+  for (const char* key : {"global_test", "flagged", "max_abs_w", "min_redundancy_number", "mdb_max"}) {
+    ASSERT_TRUE(rel.contains(key)) << key;
+  }
+  EXPECT_EQ(rel["global_test"]["dof"].get<int>(), r.redundancy);
+  EXPECT_NEAR(rel["sum_redundancy_numbers"].get<double>(), r.redundancy, 1e-6 * r.redundancy);
+  // Check points one by one: adjusted − reference, and the 3-D RMSE.
+  ASSERT_EQ(cp["points"].size(), 4u);
+  double sum = 0.0;
+  for (const json& p : cp["points"]) {
+    const auto at = std::find_if(project_->block.points.begin(), project_->block.points.end(),
+                                 [&](const adjust::ObjectPoint& q) { return q.id == p["id"]; });
+    ASSERT_NE(at, project_->block.points.end());
+    EXPECT_EQ(p["dz"].get<double>(), at->Xbar[2] - at->reference[2]);
+    for (const char* d : {"dx", "dy", "dz"}) sum += p[d].get<double>() * p[d].get<double>();
+  }
+  EXPECT_NEAR(cp["rmse_3d"].get<double>(), std::sqrt(sum / 4.0), 1e-12);
+  // The file is ReportJson of the same inputs (and the time it took to
+  // write the other files).
+  RunTiming timing;
+  timing.write_s = t["write_s"].get<double>();
+  EXPECT_EQ(j, ReportJson(*project_, options_, r, timing));
 }
 
 TEST_F(Adjusted, TablesHaveOneRowPerImagePointAndObservation) {
@@ -181,7 +209,14 @@ TEST_F(Adjusted, TablesHaveOneRowPerImagePointAndObservation) {
   const std::vector<TableRow> points = ReadTable(out.File("points.txt"));
   ASSERT_EQ(points.size(), b.points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    ASSERT_EQ(points[i].fields.size(), 8u) << "id X Y Z sX sY sZ kind";
+    ASSERT_EQ(points[i].fields.size(), 10u) << "id X Y Z sX sY sZ kind rays max_angle";
+    int rays = 0;
+    for (const adjust::Observation& o : b.observations) rays += o.point == static_cast<int>(i) ? 1 : 0;
+    EXPECT_EQ(std::stoi(points[i].fields[8]), rays) << b.points[i].id;
+    const double angle = std::stod(points[i].fields[9]);
+    EXPECT_GE(angle, 0.0);
+    EXPECT_LE(angle, 180.0);
+    if (rays >= 2) EXPECT_GT(angle, 0.1) << "an aerial tie point's rays meet at an angle";
     EXPECT_EQ(points[i].fields[0], b.points[i].id);
     EXPECT_NEAR(std::stod(points[i].fields[3]), b.points[i].Xbar[2], 1e-9);  // ~200 m, 12 digits
     const char* kind = b.points[i].kind == adjust::PointKind::kControl ? "control"
@@ -200,7 +235,11 @@ TEST_F(Adjusted, TablesHaveOneRowPerImagePointAndObservation) {
   for (size_t n = 0; n < valid.size(); ++n) {
     const adjust::Observation& o = b.observations[valid[n]];
     const adjust::ObservationResult& res = r.observations[valid[n]];
-    ASSERT_EQ(residuals[n].fields.size(), 6u);
+    ASSERT_EQ(residuals[n].fields.size(), 10u) << "... flag r_x r_y w_x w_y";
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_NEAR(std::stod(residuals[n].fields[6 + a]), res.r[a], 1e-5 * std::abs(res.r[a]) + 1e-12);
+      EXPECT_NEAR(std::stod(residuals[n].fields[8 + a]), res.w[a], 1e-5 * std::abs(res.w[a]) + 1e-12);
+    }
     EXPECT_EQ(residuals[n].fields[0], b.images[o.image].id);
     EXPECT_EQ(residuals[n].fields[1], b.points[o.point].id);
     // 6 significant digits, plus an absolute floor for tiny residuals.
@@ -214,7 +253,8 @@ TEST_F(Adjusted, MarkdownReportSummarises) {
   const std::string md = ReportMarkdown(*project_, options_, *result_);
   EXPECT_EQ(md.rfind("# uniat adjustment report\n", 0), 0u);
   for (const char* part : {"## Summary", "## Check points", "## Images", "## Cameras",
-                           "## Flagged observations", "## Solver", "| σ0 (a posteriori) |"}) {
+                           "## Flagged observations", "## Solver", "| σ0 (a posteriori) |",
+                           "## Reliability", "| global test of σ0", "### Per image"}) {
     EXPECT_NE(md.find(part), std::string::npos) << part;
   }
   // One row per image in the image table.
