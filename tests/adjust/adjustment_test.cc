@@ -617,5 +617,58 @@ TEST(Adjust, VarianceComponentsRecoverAGroupWhoseSigmaIsThreeTimesWrong) {
   }
 }
 
+// A gauge left to the solver (BAL's way) gets no precision, decided before
+// any work; a block rank-deficient beyond its datum (an image left with two
+// observations and no GNSS centre: 4 equations for 6 unknowns) names the image in a warning, and every σ is NaN, never 0.
+TEST(Adjust, NoPrecisionForAGaugeLeftToTheSolverAndTheUndeterminedImageIsNamed) {
+  {
+    SimulatedBlock sim = SimulateFrameBlock(SmallBlock(35));
+    sim.block.param_priors.clear();
+    for (ObjectPoint& p : sim.block.points) {
+      if (p.kind == PointKind::kControl) p.kind = PointKind::kTie;
+    }
+    AdjustOptions options = Quiet();
+    options.automatic_datum = false;
+    bool reached = false;
+    options.at_solution = [&](ceres::Problem*, const std::vector<double*>&,
+                              const std::vector<double*>&) { reached = true; };
+    AdjustResult r;
+    std::string error;
+    ASSERT_TRUE(Adjust(options, &sim.block, &r, &error)) << error;
+    EXPECT_FALSE(r.covariance_ok);
+    EXPECT_FALSE(reached) << "no work towards a precision the datum cannot have";
+    EXPECT_NE(r.covariance_message.find("gauge left to the solver"), std::string::npos);
+    EXPECT_FALSE(r.reliability.computed);
+    for (const Eigen::Vector3d& s : r.point_sigma) EXPECT_TRUE(s.array().isNaN().all());
+  }
+  {
+    SimulatedBlock sim = SimulateFrameBlock(SmallBlock(36));
+    const int j = 3;
+    int kept = 0;
+    std::vector<Observation> observations;
+    for (const Observation& o : sim.block.observations) {
+      if (o.image == j && ++kept > 2) continue;
+      observations.push_back(o);
+    }
+    sim.block.observations = observations;
+    std::vector<ParamPrior> priors;  // and no GNSS centre for it
+    for (const ParamPrior& p : sim.block.param_priors) {
+      if (p.image != j) priors.push_back(p);
+    }
+    sim.block.param_priors = priors;
+    AdjustResult r;
+    std::string error;
+    ASSERT_TRUE(Adjust(Quiet(), &sim.block, &r, &error)) << error;
+    EXPECT_FALSE(r.covariance_ok);
+    EXPECT_NE(r.covariance_message.find("of image " + sim.block.images[j].id), std::string::npos)
+        << r.covariance_message;
+    bool warned = false;
+    for (const std::string& w : r.warnings) warned = warned || w.find("not determined") != std::string::npos;
+    EXPECT_TRUE(warned);
+    for (const Eigen::Vector3d& s : r.image_position_sigma) EXPECT_TRUE(s.array().isNaN().all()) << s;
+    for (const Eigen::Vector3d& s : r.point_sigma) EXPECT_TRUE(s.array().isNaN().all()) << s;
+  }
+}
+
 }  // namespace
 }  // namespace uniat::adjust
