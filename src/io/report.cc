@@ -449,6 +449,32 @@ std::string ReliabilityMarkdown(const adjust::Block& block, const adjust::Adjust
   return md.str();
 }
 
+// The check points: RMSE and largest |Δ| per axis, the 3-D RMSE, and each
+// point's Δ = adjusted − reference.
+std::string CheckPointsMarkdown(const adjust::Block& block, const adjust::AdjustResult& r) {
+  std::ostringstream md;
+  md << std::setprecision(4);
+  md << "## Check points\n\n";
+  if (r.check_points.count == 0) {
+    md << "No check points.\n\n";
+  } else {
+    md << "| count | RMSE X | RMSE Y | RMSE Z | max abs X | max abs Y | max abs Z |\n|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| " << r.check_points.count << " | " << r.check_points.rmse_x << " | " << r.check_points.rmse_y
+       << " | " << r.check_points.rmse_z << " | " << r.check_points.max_abs_x << " | "
+       << r.check_points.max_abs_y << " | " << r.check_points.max_abs_z << " |\n\n";
+    const adjust::CheckPointStats& c = r.check_points;
+    md << "3-D RMSE " << std::sqrt(c.rmse_x * c.rmse_x + c.rmse_y * c.rmse_y + c.rmse_z * c.rmse_z)
+       << ".\n\n| check point | ΔX | ΔY | ΔZ |\n|---|---:|---:|---:|\n";
+    for (const adjust::ObjectPoint& p : block.points) {
+      if (p.kind != adjust::PointKind::kCheck) continue;
+      const Eigen::Vector3d e = p.Xbar - p.reference;
+      md << "| " << p.id << " | " << e[0] << " | " << e[1] << " | " << e[2] << " |\n";
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& options,
@@ -518,24 +544,7 @@ std::string ReportMarkdown(const Project& project, const adjust::AdjustOptions& 
     for (const std::string& w : validity) md << "- " << w << "\n";
     md << "\n";
   }
-  md << "## Check points\n\n";
-  if (r.check_points.count == 0) {
-    md << "No check points.\n\n";
-  } else {
-    md << "| count | RMSE X | RMSE Y | RMSE Z | max abs X | max abs Y | max abs Z |\n|---:|---:|---:|---:|---:|---:|---:|\n";
-    md << "| " << r.check_points.count << " | " << r.check_points.rmse_x << " | " << r.check_points.rmse_y
-       << " | " << r.check_points.rmse_z << " | " << r.check_points.max_abs_x << " | "
-       << r.check_points.max_abs_y << " | " << r.check_points.max_abs_z << " |\n\n";
-    const adjust::CheckPointStats& c = r.check_points;
-    md << "3-D RMSE " << std::sqrt(c.rmse_x * c.rmse_x + c.rmse_y * c.rmse_y + c.rmse_z * c.rmse_z)
-       << ".\n\n| check point | ΔX | ΔY | ΔZ |\n|---|---:|---:|---:|\n";
-    for (const adjust::ObjectPoint& p : block.points) {
-      if (p.kind != adjust::PointKind::kCheck) continue;
-      const Eigen::Vector3d e = p.Xbar - p.reference;
-      md << "| " << p.id << " | " << e[0] << " | " << e[1] << " | " << e[2] << " |\n";
-    }
-    md << "\n";
-  }
+  md << CheckPointsMarkdown(block, r);
 
   md << "## Images\n\n| image | observations | RMS (" << unit
      << ") | RMS v/σ | flagged | evaluation | σX0 | σY0 | σZ0 | σω | σφ | σκ (" << AngleName(project.angle_unit)
