@@ -532,6 +532,10 @@ void VarianceComponentsAtSolution(const Block& block, const ProblemSetup& setup,
 // Redundancy numbers, normalized residuals, minimal detectable blunders and
 // the external reliability of every image observation; Σ r over every
 // residual; the global test and data snooping (Baarda).
+// Redundancy numbers below this: the coordinate is not controlled by the
+// others (w and ∇0 undefined).
+constexpr double kUncontrolled = 1e-3;
+
 void ReliabilityAtSolution(const AdjustOptions& options, const Block& block, const ProblemSetup& setup,
                            Precision* precision, AdjustResult* result) {
   const auto start = std::chrono::steady_clock::now();
@@ -551,12 +555,16 @@ void ReliabilityAtSolution(const AdjustOptions& options, const Block& block, con
     const Eigen::Vector2d& sigma = block.observations[k].sigma;  // a priori
     for (int a = 0; a < 2; ++a) {
       const double r = std::max(R(a, a), 0.0);
+      // An uncontrolled coordinate (r below kUncontrolled: the x' of a point
+      // on two rays along their base) has v ≈ 0 and r ≈ 0 to rounding: no
+      // w, no finite MDB, never snooped.
+      const bool controlled = r >= kUncontrolled;
       o.r[a] = r;
-      o.w[a] = r > 0.0 ? o.normalized[a] / std::sqrt(r) : std::numeric_limits<double>::quiet_NaN();
-      o.mdb[a] = r > 0.0 ? std::abs(sigma[a]) * rs.delta0 / std::sqrt(r)
-                         : std::numeric_limits<double>::infinity();
-      o.external[a] = r > 0.0 ? rs.delta0 * std::sqrt(std::max(0.0, 1.0 - r) / r)
-                              : std::numeric_limits<double>::infinity();
+      o.w[a] = controlled ? o.normalized[a] / std::sqrt(r) : std::numeric_limits<double>::quiet_NaN();
+      o.mdb[a] = controlled ? std::abs(sigma[a]) * rs.delta0 / std::sqrt(r)
+                            : std::numeric_limits<double>::infinity();
+      o.external[a] = controlled ? rs.delta0 * std::sqrt(std::max(0.0, 1.0 - r) / r)
+                                 : std::numeric_limits<double>::infinity();
       rs.min_redundancy_number = std::min(rs.min_redundancy_number, r);
       if (std::isfinite(o.mdb[a])) rs.mdb_max = std::max(rs.mdb_max, o.mdb[a]);
       if (std::isfinite(o.external[a])) rs.external_max = std::max(rs.external_max, o.external[a]);
@@ -565,13 +573,16 @@ void ReliabilityAtSolution(const AdjustOptions& options, const Block& block, con
         rs.max_abs_w_observation = static_cast<int>(k);
       }
     }
-    o.snooped = o.w.cwiseAbs().maxCoeff() > rs.critical_w;
+    o.snooped = (std::abs(o.w[0]) > rs.critical_w) || (std::abs(o.w[1]) > rs.critical_w);
     if (o.snooped) rs.snooped.push_back(static_cast<int>(k));
   }
   if (!std::isfinite(rs.min_redundancy_number)) rs.min_redundancy_number = 0.0;
-  std::sort(rs.snooped.begin(), rs.snooped.end(), [&](int a, int b) {
-    return result->observations[a].w.cwiseAbs().maxCoeff() > result->observations[b].w.cwiseAbs().maxCoeff();
-  });
+  const auto largest_w = [&](int k) {  // NaN (uncontrolled) counts as 0
+    const Eigen::Vector2d& w = result->observations[k].w;
+    return std::max(std::isnan(w[0]) ? 0.0 : std::abs(w[0]), std::isnan(w[1]) ? 0.0 : std::abs(w[1]));
+  };
+  std::sort(rs.snooped.begin(), rs.snooped.end(),
+            [&](int a, int b) { return largest_w(a) > largest_w(b); });
   rs.flagged = static_cast<int>(rs.snooped.size());
   rs.sum_redundancy = precision->SumOfRedundancyNumbers();
   rs.chi2 = result->sigma0 * result->sigma0 * result->redundancy;
@@ -1167,8 +1178,10 @@ bool AdjustWithSnooping(const AdjustOptions& options, Block* block, AdjustResult
     }
     const int k = rs.snooped.front();  // the largest |w|
     const Observation& o = block->observations[k];
+    const Eigen::Vector2d& w = result->observations[k].w;  // NaN: uncontrolled
     removed.push_back({block->images[o.image].id, block->points[o.point].id,
-                       result->observations[k].w.cwiseAbs().maxCoeff()});
+                       std::max(std::isnan(w[0]) ? 0.0 : std::abs(w[0]),
+                                std::isnan(w[1]) ? 0.0 : std::abs(w[1]))});
     block->observations.erase(block->observations.begin() + k);
   }
   result->snooping_removed = removed;

@@ -391,7 +391,7 @@ std::string ReliabilityMarkdown(const adjust::Block& block, const adjust::Adjust
      << "| observations above the critical |w| | " << rs.flagged << " |\n"
      << "| max |w| | " << rs.max_abs_w << " |\n"
      << "| smallest redundancy number | " << rs.min_redundancy_number << " |\n"
-     << "| largest MDB ∇0 | " << rs.mdb_max << " " << unit << " |\n"
+     << "| largest MDB ∇0 (of the controlled coordinates, r ≥ 0.001) | " << rs.mdb_max << " " << unit << " |\n"
      << "| largest external reliability δ̄0 | " << rs.external_max << " |\n\n";
   md << "### Variance components per observation group"
      << (r.variance_component_iterations > 0
@@ -413,13 +413,16 @@ std::string ReliabilityMarkdown(const adjust::Block& block, const adjust::Adjust
     }
     md << "\n";
   }
+  // The largest |w| of an observation; NaN (an uncontrolled coordinate)
+  // counts as none.
+  const auto abs_w = [&](int k) {
+    const Eigen::Vector2d& w = r.observations[k].w;
+    return std::max(std::isnan(w[0]) ? -1.0 : std::abs(w[0]), std::isnan(w[1]) ? -1.0 : std::abs(w[1]));
+  };
   std::vector<int> worst;
   for (size_t k = 0; k < r.observations.size(); ++k) {
-    if (r.observations[k].valid && std::isfinite(r.observations[k].w.cwiseAbs().maxCoeff())) {
-      worst.push_back(static_cast<int>(k));
-    }
+    if (r.observations[k].valid && abs_w(static_cast<int>(k)) >= 0.0) worst.push_back(static_cast<int>(k));
   }
-  const auto abs_w = [&](int k) { return r.observations[k].w.cwiseAbs().maxCoeff(); };
   const size_t shown = std::min<size_t>(10, worst.size());
   std::partial_sort(worst.begin(), worst.begin() + shown, worst.end(),
                     [&](int a, int b) { return abs_w(a) > abs_w(b); });
@@ -439,7 +442,9 @@ std::string ReliabilityMarkdown(const adjust::Block& block, const adjust::Adjust
     if (!v.valid || !v.r.allFinite()) continue;
     const int j = block.observations[k].image;
     min_r[j] = std::min(min_r[j], v.r.minCoeff());
-    max_mdb[j] = std::max(max_mdb[j], v.mdb.maxCoeff());
+    for (int a = 0; a < 2; ++a) {
+      if (std::isfinite(v.mdb[a])) max_mdb[j] = std::max(max_mdb[j], v.mdb[a]);
+    }
   }
   md << "\n### Per image\n\n| image | smallest r | largest ∇0 (" << unit << ") |\n|---|---:|---:|\n";
   for (size_t j = 0; j < block.images.size(); ++j) {

@@ -524,6 +524,17 @@ TEST(Adjust, PrecisionEqualsCeresCovarianceAndRedundancyNumbersSumToTheRedundanc
   EXPECT_GT(r.reliability.min_redundancy_number, 0.0);
   EXPECT_LT(r.reliability.min_redundancy_number, 1.0);
   EXPECT_NEAR(r.reliability.delta0, 4.1321, 1e-4);
+  // A clean block: no |w| beyond ~5 (P(|z| > 5.5) ~ 4e-8 per coordinate);
+  // uncontrolled coordinates (r < 1e-3) have no w and are never snooped.
+  EXPECT_LT(r.reliability.max_abs_w, 5.5);
+  for (const ObservationResult& v : r.observations) {
+    for (int a = 0; a < 2; ++a) {
+      if (v.valid && v.r[a] < 1e-3) {
+        EXPECT_TRUE(std::isnan(v.w[a]));
+        EXPECT_TRUE(std::isinf(v.mdb[a]));
+      }
+    }
+  }
   // The global test on a block with the a-priori σ's right.
   EXPECT_TRUE(r.reliability.global_test_passed) << r.reliability.chi2 << " " << r.reliability.chi2_critical;
 }

@@ -238,7 +238,11 @@ TEST_F(Adjusted, TablesHaveOneRowPerImagePointAndObservation) {
     ASSERT_EQ(residuals[n].fields.size(), 10u) << "... flag r_x r_y w_x w_y";
     for (int a = 0; a < 2; ++a) {
       EXPECT_NEAR(std::stod(residuals[n].fields[6 + a]), res.r[a], 1e-5 * std::abs(res.r[a]) + 1e-12);
-      EXPECT_NEAR(std::stod(residuals[n].fields[8 + a]), res.w[a], 1e-5 * std::abs(res.w[a]) + 1e-12);
+      if (std::isnan(res.w[a])) {  // an uncontrolled coordinate (r < 1e-3)
+        EXPECT_EQ(residuals[n].fields[8 + a], "nan");
+      } else {
+        EXPECT_NEAR(std::stod(residuals[n].fields[8 + a]), res.w[a], 1e-5 * std::abs(res.w[a]) + 1e-12);
+      }
     }
     EXPECT_EQ(residuals[n].fields[0], b.images[o.image].id);
     EXPECT_EQ(residuals[n].fields[1], b.points[o.point].id);
