@@ -119,8 +119,8 @@ TEST_F(BadBinary, TruncatedFilesNameTheRecordOffset) {
   EXPECT_TRUE(FailsAt("cameras.bin", cams.substr(0, 96 + 24 + 10), 96,
                       "truncated: the file ends inside PARAMS"));
   const std::string images = Original("images.bin");
-  // The last image (9, no POINTS2D): its POINTS2D count at 731 is cut.
-  EXPECT_TRUE(FailsAt("images.bin", images.substr(0, images.size() - 3), 731,
+  // The last image (9): its POINTS2D count at 731 is cut (5 of its 8 bytes).
+  EXPECT_TRUE(FailsAt("images.bin", images.substr(0, 731 + 5), 731,
                       "truncated: the file ends inside the number of POINTS2D"));
   const std::string points = Original("points3D.bin");
   EXPECT_TRUE(FailsAt("points3D.bin", points + "x", static_cast<int>(points.size()),
