@@ -115,8 +115,13 @@ TEST(UtmBlock, RigorousMapProjectionRecoversTheTruthAndCurvatureShowsWithoutIt) 
   CheckHeights(sim, rigorous, rr, &rmse_rigorous, &sigma_z);
   EXPECT_GT(rmse_rigorous, 0.4 * sigma_z);
   EXPECT_LT(rmse_rigorous, 2.0 * sigma_z);
+  // Table or chain is a timed choice (it flipped under load); what does not
+  // depend on the machine: a table meeting the tolerance was formed, and the
+  // choice was between the two costs.
   for (const auto& c : rr.evaluation) {
-    EXPECT_TRUE(c.table) << "a map projection is tabulated where it pays: " << c.reason;
+    EXPECT_TRUE(c.met_tolerance) << c.reason;
+    EXPECT_GT(c.segments, 0) << c.reason;
+    EXPECT_TRUE(c.reason.rfind("table ", 0) == 0 || c.reason.rfind("chain ", 0) == 0) << c.reason;
   }
 
   // UTM taken as cartesian: earth curvature (~d²/2R: 2 m at 5 km) bends the
