@@ -18,16 +18,8 @@ const char kSeparator[] = "\n=====\n";
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const uniat::fuzz::ScratchDir dir("colmap");  // removed at exit
-  const std::string input = uniat::fuzz::AsString(data, size);
   const char* const names[3] = {"cameras.txt", "images.txt", "points3D.txt"};
-  size_t begin = 0;
-  for (int k = 0; k < 3; ++k) {
-    size_t end = k < 2 ? input.find(kSeparator, begin) : std::string::npos;
-    if (end == std::string::npos) end = input.size();
-    const size_t from = std::min(begin, input.size());
-    uniat::fuzz::WriteFile(dir.File(names[k]), input.substr(from, end - from));
-    begin = end + sizeof(kSeparator) - 1;
-  }
+  uniat::fuzz::WriteParts(dir, uniat::fuzz::AsString(data, size), kSeparator, names);
   try {
     std::vector<std::string> names_read;
     uniat::io::ReadColmap(dir.path(), &names_read);

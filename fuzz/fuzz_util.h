@@ -11,6 +11,7 @@
 #ifndef UNIAT_FUZZ_FUZZ_UTIL_H_
 #define UNIAT_FUZZ_FUZZ_UTIL_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -69,6 +70,22 @@ inline std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) std::abort();
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Writes the parts of `input` separated by `separator` as the files
+// `names` of `dir` (a folder's files joined into one fuzz input); parts that
+// are missing are empty files, the last name takes the rest.
+template <size_t N>
+void WriteParts(const ScratchDir& dir, const std::string& input, const std::string& separator,
+                const char* const (&names)[N]) {
+  size_t begin = 0;
+  for (size_t k = 0; k < N; ++k) {
+    size_t end = k + 1 < N ? input.find(separator, begin) : std::string::npos;
+    if (end == std::string::npos) end = input.size();
+    const size_t from = std::min(begin, input.size());
+    WriteFile(dir.File(names[k]), input.substr(from, end - from));
+    begin = end + separator.size();
+  }
 }
 
 // The end of an input a reader refused: silent, or its message on stderr
