@@ -79,6 +79,12 @@ SANITIZE_FLAGS := -O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined \
 SANITIZE_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
+# Tests whose expectation is a timed choice (table or chain, and how many
+# segments could pay): under the sanitizers' instrumentation they time the
+# sanitizer, not uniat. They run in `make test`; memory and UB reports of
+# their code paths come from the other tests that take them.
+SANITIZE_EXCLUDE := EvaluationChoice\.AutoBuildsOnlyWhatCouldPay|EvaluationChoice\.AutoTabulatesAMapProjection
+
 test-sanitize: deps
 	@if [ ! -f $(SANITIZE_BUILD)/build.ninja ]; then \
 	  cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
@@ -89,7 +95,8 @@ test-sanitize: deps
 	    -DUNIAT_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS); \
 	fi
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
-	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) \
+	  -E '$(SANITIZE_EXCLUDE)'
 
 # clang-tidy's readability-function-size: no function in src/ or apps/ over
 # LINT_LINES lines (scripts/lint.sh). Not part of `make test`.
